@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB REODESIC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(REODESIC_BENCH_SOURCES)
+  add_executable(reodesic_bench ${REODESIC_BENCH_SOURCES})
+  target_link_libraries(reodesic_bench PRIVATE reodesic_lib benchmark::benchmark benchmark::benchmark_main)
+  get_filename_component(REODESIC_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+  target_compile_definitions(reodesic_bench PRIVATE REODESIC_DATA_DIR="${REODESIC_DATA_DIR}")
+endif()

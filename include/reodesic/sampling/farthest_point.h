@@ -1,0 +1,26 @@
+#pragma once
+// Farthest-point sampling [Eldar et al. 1997] on the edge graph (Section 4.5) and the average geodesic
+// distance descriptor (AGD, Hilaga et al. 2001; Section 4.9).
+#include <Eigen/Core>
+
+#include "reodesic/geodesic/dijkstra.h"
+
+namespace reodesic {
+
+struct SamplingOptions {
+  int num_samples = 50;  // N = 50 (Section 4.5)
+  int seed_vertex = 0;   // the "arbitrary" initial vertex; the first sample is the vertex farthest from it
+};
+
+// Returns the samples in order (table.sources) with their geodesic table. The first sample is the
+// vertex farthest from options.seed_vertex, each next one the vertex farthest from all chosen so far,
+// so the first few land on extremities. Ties break towards the lower vertex index (deterministic).
+// Only the connected component of the seed vertex is sampled (vertices of other components are
+// unreachable). Throws InvalidInputError when that component has fewer vertices than num_samples.
+GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOptions& options = {});
+
+// AGD per vertex estimated from the samples: mean of g(s, v) over the table's rows (unreachable rows
+// ignored; kUnreachable if none reach v).
+Eigen::VectorXd average_geodesic_distance(const GeodesicTable& table);
+
+}  // namespace reodesic
