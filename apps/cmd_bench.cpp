@@ -1,10 +1,145 @@
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
 #include "commands.h"
+#include "match_options.h"
+#include "reodesic/core/errors.h"
+#include "reodesic/core/parallel.h"
+#include "reodesic/eval/evaluate.h"
+#include "reodesic/io/atomic_file.h"
+#include "reodesic/io/mesh_io.h"
 
 namespace reodesic::cli {
+namespace {
+
+struct Pair {
+  std::string source, target, truth;
+};
+
+// pairs.tsv: header "source target truth", one pair a row, paths relative to the set's folder.
+std::vector<Pair> read_pairs(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw IOError(file.string() + ": cannot open the pair list");
+  std::vector<Pair> pairs;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    Pair p;
+    if (!(words >> p.source >> p.target >> p.truth))
+      throw InvalidInputError(fmt::format("{}:{}: expected three columns: source target truth", file.string(), number));
+    if (number == 1 && p.source == "source") continue;
+    pairs.push_back(p);
+  }
+  if (pairs.empty()) throw InvalidInputError(file.string() + ": no pairs listed");
+  return pairs;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// D_grd of a sparse map (vertex pairs) over the truth lines of its source vertices.
+double sparse_d_grd(const Mesh& target, int source_vertices, const SparseMap& map,
+                    const std::vector<std::pair<int, int>>& truth) {
+  std::vector<int> m(static_cast<std::size_t>(source_vertices), -1);
+  for (const VertexMatch& x : map) m[static_cast<std::size_t>(x.source)] = x.target;
+  std::vector<std::pair<int, int>> lines;
+  for (const auto& t : truth)
+    if (t.first >= 0 && t.first < source_vertices && m[static_cast<std::size_t>(t.first)] >= 0) lines.push_back(t);
+  if (lines.empty()) return -1;
+  return evaluate_map(target, m, lines).d_grd;
+}
+
+}  // namespace
 
 void register_bench(CLI::App& app) {
-  auto* sub = app.add_subcommand("bench", "(not yet implemented)");
-  sub->callback([] {});
+  struct Args {
+    std::string set, out;
+    std::vector<std::string> extra;
+    int limit = 0;
+    bool complete = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("bench", "Match and evaluate every pair of a data set laid out as in ../shared/data");
+  sub->add_option("SET_DIR", args->set, "folder with pairs.tsv, meshes/ and truth/")->required()->check(CLI::ExistingDirectory);
+  sub->add_option("extra", args->extra, "after --: match options for every pair (see `reodesic match --help`)");
+  sub->add_option("--out", args->out, "CSV with one row per pair");
+  sub->add_option("--limit", args->limit, "only the first K pairs")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--complete", args->complete, "match every vertex");
+  sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
+  sub->callback([args] {
+    MatchOptions options;
+    MatchFlags flags;
+    CLI::App extra_parser{"match options"};
+    add_match_options(extra_parser, options, flags);
+    std::vector<std::string> words(args->extra.rbegin(), args->extra.rend());  // CLI11 takes them reversed
+    try {
+      extra_parser.parse(words);
+    } catch (const CLI::ParseError& e) {
+      throw InvalidInputError(std::string("bench: bad match option after --: ") + e.what());
+    }
+    flags.complete = flags.complete || args->complete;
+    apply_flags(options, flags);
+    ThreadLimit limit(flags.threads);
+
+    const std::filesystem::path dir(args->set);
+    std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
+    if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
+
+    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
+               "sparse", "refined", "seconds");
+    std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d;
+    std::ostringstream csv;
+    csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
+           "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
+    for (const Pair& p : pairs) {
+      const Mesh source = read_mesh(dir / p.source);
+      const Mesh target = read_mesh(dir / p.target);
+      const auto truth = read_truth(dir / p.truth);
+      const auto start = std::chrono::steady_clock::now();
+      const MatchResult r = match(source, target, options);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const EvalResult e = evaluate_map(target, r.map, truth);
+      const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
+      const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
+      const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
+                               std::filesystem::path(p.target).stem().string();
+      fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
+                 target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
+      std::fflush(stdout);
+      d_grd.push_back(e.d_grd);
+      unmatched.push_back(e.unmatched_share);
+      seconds.push_back(secs);
+      sparse_d.push_back(ds);
+      refined_d.push_back(dr);
+      const StageTimes& t = r.times;
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                         name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
+                         r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
+    }
+    auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
+    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "mean", "", "", mean(d_grd),
+               100 * mean(unmatched), mean(sparse_d), mean(refined_d), mean(seconds));
+    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
+               100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
+    if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << csv.str(); });
+  });
 }
 
 }  // namespace reodesic::cli

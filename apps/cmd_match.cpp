@@ -1,10 +1,51 @@
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <fmt/core.h>
+
 #include "commands.h"
+#include "match_options.h"
+#include "reodesic/core/parallel.h"
+#include "reodesic/eval/evaluate.h"
+#include "reodesic/io/atomic_file.h"
+#include "reodesic/io/mesh_io.h"
 
 namespace reodesic::cli {
 
 void register_match(CLI::App& app) {
-  auto* sub = app.add_subcommand("match", "(not yet implemented)");
-  sub->callback([] {});
+  struct Args {
+    std::string source, target, map, report;
+    bool quiet = false;
+    MatchOptions options;
+    MatchFlags flags;
+  };
+  auto args = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("match", "Dense correspondence from SOURCE to TARGET, computed from scratch");
+  sub->add_option("SOURCE", args->source, "source mesh (OFF, OBJ or PLY)")->required();
+  sub->add_option("TARGET", args->target, "target mesh (OFF, OBJ or PLY)")->required();
+  sub->add_option("-o,--output", args->map, "MAP: one line per source vertex, its target vertex or -1")->required();
+  sub->add_option("--report", args->report, "JSON report: parameters, brute-force/sparse/robust maps, D_iso, stage times");
+  sub->add_flag("-q,--quiet", args->quiet, "no progress lines on stderr");
+  add_match_options(*sub, args->options, args->flags);
+  sub->callback([args] {
+    apply_flags(args->options, args->flags);
+    ThreadLimit limit(args->flags.threads);
+    if (!args->quiet) args->options.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
+    const Mesh source = read_mesh(args->source);
+    const Mesh target = read_mesh(args->target);
+    const MatchResult result = match(source, target, args->options);
+    write_map(args->map, result.map);
+    if (!args->report.empty()) {
+      nlohmann::json report = match_report(result, args->options);
+      report["source"] = args->source;
+      report["target"] = args->target;
+      write_file_atomically(args->report, [&](std::ostream& out) { out << report.dump(2) << '\n'; });
+    }
+    if (!args->quiet)
+      fmt::print(stderr, "matched {} of {} source vertices in {:.2f} s -> {}\n",
+                 result.source_vertices - result.dense.unmatched, result.source_vertices, result.times.total, args->map);
+  });
 }
 
 }  // namespace reodesic::cli

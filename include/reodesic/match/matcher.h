@@ -1,0 +1,68 @@
+#pragma once
+// The whole method (Algorithm 1, Sections 4.1-4.9): samples and spectra on both shapes, the brute-force
+// map of the extremities with multi-initialisation and symmetric flips, the sparse map by fuzzy votes
+// over augmented paths, trim/recover/refine, and the dense map with consistency filtering.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "reodesic/core/mesh.h"
+#include "reodesic/match/brute_force.h"
+#include "reodesic/match/dense_map.h"
+#include "reodesic/match/refine.h"
+#include "reodesic/match/shape_data.h"
+#include "reodesic/match/sparse_map.h"
+#include "reodesic/match/symmetry.h"
+
+namespace reodesic {
+
+struct HeatTimeOptions {
+  int count = 5;            // five small times (Section 4.6)
+  double fraction = 0.5;    // log-spaced over the lower `fraction` of [4ln10/lambda_E, 4ln10/lambda_1]
+  std::vector<double> times;  // explicit times (unit-area units) override the two above
+};
+
+struct MatchOptions {
+  ShapeOptions shape;             // N = 50 samples, E = 15 eigenpairs
+  HeatTimeOptions heat;
+  BruteForceOptions brute;        // M = 5, c = 12
+  SymmetryOptions symmetry;       // flip alleviation (Section 4.9)
+  SparseOptions sparse;           // U = 10, filters (Section 4.8)
+  RefineOptions refine;           // Section 4.6.2
+  DenseOptions dense;             // Sections 4.7-4.8
+  bool reodesics = true;          // false: plain geodesics everywhere (Table 2 "Pure geo.")
+  // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
+  // can have a tiny mean distortion by chance. Not in the paper.
+  int min_sparse_matches = 10;
+  std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
+};
+
+struct StageTimes {
+  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, dense = 0, total = 0;
+};
+
+struct MatchResult {
+  std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
+  std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
+  std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
+  int winner_candidate = -1;            // which initialisation produced the sparse map
+  SparseResult sparse;                  // phi*_sparse before trim/recover/refine, with its triplet
+  RefineResult refined;                 // after trim/recover/refine, with the final phi_robust
+  double refined_distortion = 0;        // D_iso of the refined map (through the winner triplet)
+  SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept)
+  DenseResult dense;
+  std::vector<double> heat_times;
+  StageTimes times;
+  int source_vertices = 0, target_vertices = 0;
+};
+
+// Throws InvalidInputError for shapes the method cannot serve (fewer vertices than samples, no area).
+MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options = {});
+
+// The report of `reodesic match --report`: parameters, brute-force, sparse and robust maps as vertex
+// pairs with their D_iso, unmatched count and stage times (Section 4.10).
+nlohmann::json match_report(const MatchResult& result, const MatchOptions& options);
+
+}  // namespace reodesic

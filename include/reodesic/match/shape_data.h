@@ -1,0 +1,80 @@
+#pragma once
+// Everything the matcher precomputes on one shape (Algorithm 1's inputs): the unit-area mesh, its edge
+// graph, cotangent spectrum, farthest-point samples with their geodesic table, AGD, the barycentric
+// geodesic estimate, and heat kernels to the samples. Nothing quadratic in #V is stored: the largest
+// tables are N by #V (geodesics) and #V by N per heat time (heat kernel to the samples).
+#include <map>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "reodesic/core/mesh.h"
+#include "reodesic/geodesic/dijkstra.h"
+#include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/sampling/farthest_point.h"
+#include "reodesic/spectral/spectrum.h"
+
+namespace reodesic {
+
+struct ShapeOptions {
+  int num_samples = 50;       // N = 50 farthest-point samples (Section 4.5)
+  SpectrumOptions spectrum;   // E = 15 eigenpairs (Section 4.4)
+};
+
+struct ShapeTimes {
+  double laplacian = 0, eigen = 0, sampling = 0;  // seconds
+};
+
+class ShapeData {
+ public:
+  // Normalises to unit area, builds the graph, Laplacian and spectrum, and samples N points. Several
+  // connected components: sampling starts in the largest one (by vertex count), so the other components
+  // are unreachable from every sample; the matcher leaves their vertices unmatched (or, with
+  // --complete, maps them by heat vector alone). Throws InvalidInputError when the largest component
+  // has fewer vertices than N or the shape has no area.
+  ShapeData(const Mesh& input, const ShapeOptions& options);
+
+  // Heat times are shared by both shapes (unit area makes them comparable); the matcher sets them once
+  // both spectra are known. Computes the HKS descriptor f and the heat kernel to every sample.
+  void set_heat_times(const std::vector<double>& times);
+
+  int num_vertices() const { return mesh.num_vertices(); }
+  int num_samples() const { return samples.num_sources(); }
+  int sample_vertex(int row) const { return samples.sources[static_cast<std::size_t>(row)]; }
+  // Row of `vertex` in the sample table, or -1 if it is not a sample.
+  int sample_row(int vertex) const { return sample_row_[static_cast<std::size_t>(vertex)]; }
+
+  // Geodesic distances g(anchor, .) from a vertex that is a sample or has been passed to ensure_rows().
+  const double* row(int vertex) const;
+  double g(int anchor, int v) const { return row(anchor)[v]; }
+  // Computes (in parallel) Dijkstra rows for the vertices that have none yet. Not thread-safe; call it
+  // between parallel phases.
+  void ensure_rows(std::span<const int> vertices);
+
+  // Heat kernel k_t(v, sample) at heat time index ti: the #V by N matrix column of that sample.
+  double heat_to_sample(int ti, int v, int sample_row) const { return heat_to_samples_[static_cast<std::size_t>(ti)](v, sample_row); }
+
+  Mesh mesh;                  // unit-area copy; same vertex order as the input
+  double scale = 1.0;         // input length = unit-area length * scale
+  EdgeGraph graph;
+  double mean_edge = 0;       // mean edge length (unit-area units)
+  Eigen::VectorXd mass;       // lumped masses
+  Spectrum spectrum;
+  std::vector<double> heat_times;
+  Eigen::VectorXd hks;        // f of Section 4.8: HKS averaged over the heat times, divided by its max
+  GeodesicTable samples;      // FPS samples in order; the first M are the extremities
+  Eigen::VectorXd agd;        // average geodesic distance to the samples (Section 4.9)
+  std::unique_ptr<BarycentricGeodesic> barycentric;  // Eqs. (12)-(13)
+  double max_geodesic = 0;    // largest sample-to-vertex geodesic (the diameter estimate behind zeta)
+  double sampling_radius = 0; // mean distance from a sample to its nearest other sample
+  ShapeTimes times;
+
+ private:
+  std::vector<int> sample_row_;
+  std::map<int, std::vector<double>> extra_rows_;  // ordered: deterministic
+  std::vector<Eigen::MatrixXd> heat_to_samples_;   // per heat time, #V by N
+};
+
+}  // namespace reodesic

@@ -1,0 +1,203 @@
+#include "reodesic/match/dense_map.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <tbb/parallel_for.h>
+
+#include "reodesic/spectral/spectrum.h"
+
+namespace reodesic {
+namespace {
+
+using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Heat vectors of every vertex towards the anchors (Eq. 9 with phi'_robust in place of the triplet,
+// Section 4.7), or geodesic vectors; each row scaled to unit length.
+RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat) {
+  const int V = shape.num_vertices();
+  const int A = static_cast<int>(anchors.size());
+  const int nt = heat ? static_cast<int>(shape.heat_times.size()) : 1;
+  RowMatrixXf H(V, A * nt);
+  if (heat) {
+    for (int t = 0; t < nt; ++t) {
+      const Eigen::MatrixXd K = heat_kernel_columns(shape.spectrum, shape.heat_times[static_cast<std::size_t>(t)], anchors);
+      for (int a = 0; a < A; ++a) H.col(a * nt + t) = K.col(a).cast<float>();
+    }
+  } else {
+    for (int a = 0; a < A; ++a) {
+      const double* g = shape.row(anchors[static_cast<std::size_t>(a)]);
+      for (int v = 0; v < V; ++v) H(v, a) = static_cast<float>(std::isfinite(g[v]) ? g[v] : 0.0);
+    }
+  }
+  for (int v = 0; v < V; ++v) {
+    const float n = H.row(v).norm();
+    if (n > 0) H.row(v) /= n;
+  }
+  return H;
+}
+
+float linf(const float* a, const float* b, int D, float bound) {
+  float m = 0;
+  for (int d = 0; d < D; ++d) {
+    m = std::max(m, std::abs(a[d] - b[d]));
+    if (m >= bound) return m;
+  }
+  return m;
+}
+
+// The reodesic-ratio filter of Eq. (11) in index form: a vertex's geodesic distances to the three
+// triplet vertices must each lie in the ratio band of the query's. Vertices sorted on the first
+// distance hand over the band directly; the other two are checked per vertex.
+class TripletIndex {
+ public:
+  TripletIndex(const ShapeData& shape, const std::array<int, 3>& anchors) : V_(shape.num_vertices()) {
+    for (int k = 0; k < 3; ++k) g_[static_cast<std::size_t>(k)] = shape.row(anchors[static_cast<std::size_t>(k)]);
+    order_.resize(static_cast<std::size_t>(V_));
+    std::iota(order_.begin(), order_.end(), 0);
+    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) { return g_[0][a] < g_[0][b]; });
+    key_.resize(order_.size());
+    for (std::size_t i = 0; i < order_.size(); ++i) key_[i] = g_[0][order_[i]];
+  }
+  std::array<double, 3> coords(int v) const { return {g_[0][v], g_[1][v], g_[2][v]}; }
+
+  // Vertices w whose three distances are ratio-compatible with `query` (ascending vertex order).
+  template <class Accept>
+  void candidates(const std::array<double, 3>& query, double rho, double slack, Accept&& accept,
+                  std::vector<int>& out) const {
+    out.clear();
+    if (!std::isfinite(query[0]) || !std::isfinite(query[1]) || !std::isfinite(query[2])) return;
+    auto band = [&](double d) { return std::pair{rho * (d + slack) - slack, (d + slack) / rho - slack}; };
+    const auto [lo, hi] = band(query[0]);
+    const auto b1 = band(query[1]);
+    const auto b2 = band(query[2]);
+    auto first = std::lower_bound(key_.begin(), key_.end(), lo);
+    for (auto it = first; it != key_.end() && *it <= hi; ++it) {
+      const int w = order_[static_cast<std::size_t>(it - key_.begin())];
+      const double x1 = g_[1][w], x2 = g_[2][w];
+      if (x1 < b1.first || x1 > b1.second || x2 < b2.first || x2 > b2.second) continue;
+      if (accept(w)) out.push_back(w);
+    }
+    std::sort(out.begin(), out.end());
+  }
+
+ private:
+  int V_;
+  std::array<const double*, 3> g_{};
+  std::vector<int> order_;
+  std::vector<double> key_;
+};
+
+}  // namespace
+
+DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
+                      const SparseMap& triplet, const DenseOptions& options) {
+  const int VS = S.num_vertices(), VT = T.num_vertices();
+  std::vector<int> anchor_s, anchor_t;
+  for (const VertexMatch& m : anchors) {
+    anchor_s.push_back(m.source);
+    anchor_t.push_back(m.target);
+  }
+  const RowMatrixXf HS = anchor_vectors(S, anchor_s, options.heat_vectors);
+  const RowMatrixXf HT = anchor_vectors(T, anchor_t, options.heat_vectors);
+  const int D = static_cast<int>(HS.cols());
+
+  const std::array<int, 3> ta{triplet[0].source, triplet[1].source, triplet[2].source};
+  const std::array<int, 3> tb{triplet[0].target, triplet[1].target, triplet[2].target};
+  const TripletIndex index_t(T, tb), index_s(S, ta);
+  const FilterOptions& f = options.filter;
+  const double slack = f.ratio_slack_edges * T.mean_edge;
+  const double rho = f.reodesic_filter ? f.rho : 0.0;  // rho = 0 accepts every finite distance
+  const double big = std::numeric_limits<double>::max() / 4;
+  const double slack_or_all = f.reodesic_filter ? slack : big;
+  auto hks_ok = [&](int s, int t) { return !f.hks_filter || std::abs(S.hks[s] - T.hks[t]) <= f.hks_tolerance; };
+
+  // Backward: each target vertex's best source vertex by the same rule (for the consistency test).
+  std::vector<int> back(static_cast<std::size_t>(VT), -1);
+  if (options.consistency_filter) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, VT, 64), [&](const tbb::blocked_range<int>& r) {
+      std::vector<int> cand;
+      for (int w = r.begin(); w < r.end(); ++w) {
+        index_s.candidates(index_t.coords(w), rho, slack_or_all, [&](int v) { return hks_ok(v, w); }, cand);
+        float best = std::numeric_limits<float>::infinity();
+        for (int v : cand) {
+          const float d = linf(HT.row(w).data(), HS.row(v).data(), D, best);
+          if (d < best) {
+            best = d;
+            back[static_cast<std::size_t>(w)] = v;
+          }
+        }
+      }
+    });
+  }
+
+  // Forward, with the consistency filter: the nearest heat vector whose backward match returns within
+  // zeta of the vertex (Section 4.8), trying candidates in order of heat-vector distance.
+  const double zeta = options.zeta_fraction * S.max_geodesic;
+  DenseResult out;
+  out.map.assign(static_cast<std::size_t>(VS), -1);
+  std::vector<char> reason(static_cast<std::size_t>(VS), 0);  // 1 no candidate, 2 inconsistent
+  std::vector<int> counts(static_cast<std::size_t>(VS), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, VS, 64), [&](const tbb::blocked_range<int>& r) {
+    std::vector<int> cand;
+    std::vector<std::pair<float, int>> ranked;
+    for (int v = r.begin(); v < r.end(); ++v) {
+      index_t.candidates(index_s.coords(v), rho, slack_or_all, [&](int w) { return hks_ok(v, w); }, cand);
+      counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
+      ranked.clear();
+      for (int w : cand)
+        ranked.push_back({linf(HS.row(v).data(), HT.row(w).data(), D, std::numeric_limits<float>::infinity()), w});
+      std::sort(ranked.begin(), ranked.end());
+      if (ranked.empty()) {
+        reason[static_cast<std::size_t>(v)] = 1;
+        continue;
+      }
+      int chosen = -1;
+      if (!options.consistency_filter) {
+        chosen = ranked.front().second;
+      } else {
+        for (const auto& [d, w] : ranked) {
+          const int v_back = back[static_cast<std::size_t>(w)];
+          if (v_back >= 0 && (*S.barycentric)(v, v_back) <= zeta) {  // Eqs. (12)-(13)
+            chosen = w;
+            break;
+          }
+        }
+        if (chosen < 0) reason[static_cast<std::size_t>(v)] = 2;
+      }
+      if (chosen < 0 && options.complete) chosen = ranked.front().second;
+      out.map[static_cast<std::size_t>(v)] = chosen;
+    }
+  });
+
+  // --complete: vertices with no filtered candidate at all take the nearest heat vector anywhere.
+  if (options.complete) {
+    tbb::parallel_for(0, VS, [&](int v) {
+      if (out.map[static_cast<std::size_t>(v)] >= 0) return;
+      float best = std::numeric_limits<float>::infinity();
+      int arg = 0;
+      for (int w = 0; w < VT; ++w) {
+        const float d = linf(HS.row(v).data(), HT.row(w).data(), D, best);
+        if (d < best) {
+          best = d;
+          arg = w;
+        }
+      }
+      out.map[static_cast<std::size_t>(v)] = arg;
+    });
+  }
+  double total = 0;
+  for (int v = 0; v < VS; ++v) {
+    total += counts[static_cast<std::size_t>(v)];
+    out.no_candidate += reason[static_cast<std::size_t>(v)] == 1;
+    out.inconsistent += reason[static_cast<std::size_t>(v)] == 2;
+    out.unmatched += out.map[static_cast<std::size_t>(v)] < 0;
+  }
+  out.mean_candidates = VS > 0 ? total / VS : 0;
+  return out;
+}
+
+}  // namespace reodesic

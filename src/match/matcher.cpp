@@ -1,0 +1,214 @@
+#include "reodesic/match/matcher.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/core.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Shared heat times: the geometric mean of each shape's own defaults (both are unit area, so they are
+// close; one set for both keeps the heat vectors comparable).
+std::vector<double> shared_heat_times(const ShapeData& S, const ShapeData& T, const HeatTimeOptions& o) {
+  if (!o.times.empty()) return o.times;
+  const std::vector<double> a = default_heat_times(S.spectrum, o.count, o.fraction);
+  const std::vector<double> b = default_heat_times(T.spectrum, o.count, o.fraction);
+  std::vector<double> t(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) t[i] = std::sqrt(a[i] * b[i]);
+  return t;
+}
+
+// Every triplet of matches of a brute-force map, in lexicographic order: the C(M,3) phi_brute3.
+std::vector<SparseMap> triplets_of(const SparseMap& map) {
+  std::vector<SparseMap> out;
+  const std::size_t n = map.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      for (std::size_t k = j + 1; k < n; ++k) out.push_back({map[i], map[j], map[k]});
+  return out;
+}
+
+void append_all(SparseMap& into, const SparseMap& from) { into.insert(into.end(), from.begin(), from.end()); }
+
+}  // namespace
+
+MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options_in) {
+  MatchOptions o = options_in;
+  const DistanceKind kind = o.reodesics ? DistanceKind::Reodesic : DistanceKind::Geodesic;
+  o.brute.distance = kind;
+  o.sparse.distance = kind;
+  if (!o.reodesics) {
+    o.sparse.heat_vectors = false;
+    o.dense.heat_vectors = false;
+  }
+  auto say = [&](const std::string& line) {
+    if (o.progress) o.progress(line);
+  };
+  const auto start = Clock::now();
+  MatchResult r;
+  r.source_vertices = source.num_vertices();
+  r.target_vertices = target.num_vertices();
+
+  // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
+  std::unique_ptr<ShapeData> S, T;
+  tbb::parallel_invoke([&] { S = std::make_unique<ShapeData>(source, o.shape); },
+                       [&] { T = std::make_unique<ShapeData>(target, o.shape); });
+  r.heat_times = shared_heat_times(*S, *T, o.heat);
+  S->set_heat_times(r.heat_times);
+  T->set_heat_times(r.heat_times);
+  r.times.laplacian = S->times.laplacian + T->times.laplacian;
+  r.times.eigen = S->times.eigen + T->times.eigen;
+  r.times.sampling = S->times.sampling + T->times.sampling;
+  say(fmt::format("shapes: {} and {} vertices, lambda_1 {:.3g}/{:.3g}, {} samples ({:.2f} s)", S->num_vertices(),
+                  T->num_vertices(), S->spectrum.values[0], T->spectrum.values[0], S->num_samples(), since(start)));
+
+  // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
+  auto t0 = Clock::now();
+  r.brute = brute_force_maps(*S, *T, o.brute);
+  std::vector<SparseMap> initial;
+  for (std::size_t c = 0; c < r.brute.size(); ++c) {
+    initial.push_back(r.brute[c].map);
+    r.candidate_labels.push_back(fmt::format("brute {}", c));
+  }
+  // Symmetric flips of the best brute-force map (Section 4.9): they compete at the sparse resolution.
+  if (o.symmetry.enabled) {
+    const auto pairs = symmetric_pairs(*T, o.brute.num_extremities, o.symmetry);
+    const auto flips = flipped_maps(r.brute.front().map, pairs);
+    for (std::size_t f = 0; f < flips.size(); ++f) {
+      initial.push_back(flips[f]);
+      r.candidate_labels.push_back(f == 0 ? "bilateral flip of brute 0" : fmt::format("one-way flip {} of brute 0", f));
+    }
+  }
+  r.times.brute = since(t0);
+  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants ({:.3f} s)", r.brute.size(),
+                  r.brute.front().distortion, initial.size() - r.brute.size(), r.times.brute));
+
+  // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6); min D_iso wins.
+  t0 = Clock::now();
+  const SamplePaths PS(*S, o.sparse.path_vertices), PT(*T, o.sparse.path_vertices);
+  struct Job {
+    int candidate;
+    SparseMap triplet;
+  };
+  std::vector<Job> jobs;
+  for (std::size_t c = 0; c < initial.size(); ++c)
+    for (SparseMap& t : triplets_of(initial[c])) jobs.push_back({static_cast<int>(c), std::move(t)});
+  std::vector<SparseResult> results(jobs.size());
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
+    results[j] = sparse_map_from_triplet(*S, *T, PS, PT, jobs[j].triplet, o.sparse);
+  });
+  int best = -1;
+  for (int pass = 0; pass < 2 && best < 0; ++pass)  // second pass: if no map is large enough, take any
+    for (std::size_t j = 0; j < results.size(); ++j) {
+      const bool large = static_cast<int>(results[j].map.size()) >= std::min(o.min_sparse_matches, S->num_samples());
+      if ((pass == 0 && !large) || results[j].map.size() < 3) continue;
+      if (best < 0 || results[j].distortion < results[static_cast<std::size_t>(best)].distortion) best = static_cast<int>(j);
+    }
+  if (best < 0) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
+  r.sparse = results[static_cast<std::size_t>(best)];
+  r.winner_candidate = jobs[static_cast<std::size_t>(best)].candidate;
+  r.times.sparse = since(t0);
+  say(fmt::format("sparse map: {} triplets, winner from {} with {} matches, D_iso {:.3g} ({:.2f} s)", jobs.size(),
+                  r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)], r.sparse.map.size(),
+                  r.sparse.distortion, r.times.sparse));
+
+  // Stage 4: trim, recover, refine (Section 4.6.2).
+  t0 = Clock::now();
+  r.refined = trim_recover_refine(*S, *T, r.sparse, o.refine);
+  const Distortion refined = isometric_distortion(*S, *T, r.refined.map, r.sparse.triplet, kind);
+  r.refined_distortion = refined.total;
+  r.times.refine = since(t0);
+  say(fmt::format("refine: {} trimmed, {} recovered, {} matches, robust map {} ({:.2f} s)", r.refined.trimmed,
+                  r.refined.recovered, r.refined.map.size(), r.refined.robust.size(), r.times.refine));
+
+  // Stage 5: the dense map (Section 4.7) guided by the supplemented robust map phi'_robust: the final
+  // robust map, (i) the 10 farthest sparse matches, (ii) the sparse matches with d_iso below D_iso,
+  // (iii) the winner triplet; repeats kept, which weighs them more.
+  t0 = Clock::now();
+  r.anchors = r.refined.robust;
+  append_all(r.anchors, farthest_matches(*S, r.refined.map, o.refine.farthest_matches));
+  for (std::size_t k = 0; k < r.refined.map.size(); ++k)
+    if (refined.per_match[k] < refined.total) r.anchors.push_back(r.refined.map[k]);
+  append_all(r.anchors, r.sparse.triplet);
+  std::vector<int> anchor_targets;
+  for (const VertexMatch& m : r.anchors) anchor_targets.push_back(m.target);
+  T->ensure_rows(anchor_targets);
+  r.dense = dense_map(*S, *T, r.anchors, r.sparse.triplet, o.dense);
+  r.map = r.dense.map;
+  r.times.dense = since(t0);
+  r.times.total = since(start);
+  say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", r.anchors.size(),
+                  r.dense.mean_candidates, r.dense.unmatched, r.times.dense));
+  return r;
+}
+
+namespace {
+nlohmann::json pairs_json(const SparseMap& map) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const VertexMatch& m : map) a.push_back({m.source, m.target});
+  return a;
+}
+}  // namespace
+
+nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
+  nlohmann::json j;
+  j["parameters"] = {
+      {"N", o.shape.num_samples},
+      {"E", o.shape.spectrum.num_eigenpairs},
+      {"M", o.brute.num_extremities},
+      {"c", o.brute.keep},
+      {"U", o.sparse.path_vertices},
+      {"heat_times", r.heat_times},
+      {"rho", o.sparse.filter.rho},
+      {"ratio_slack_edges", o.sparse.filter.ratio_slack_edges},
+      {"hks_tolerance", o.sparse.filter.hks_tolerance},
+      {"reodesic_filter", o.sparse.filter.reodesic_filter},
+      {"hks_filter", o.sparse.filter.hks_filter},
+      {"reodesics", o.reodesics},
+      {"refinement", o.refine.enabled},
+      {"refine_rounds", o.refine.rounds},
+      {"flip_alleviation", o.symmetry.enabled},
+      {"consistency_filter", o.dense.consistency_filter},
+      {"zeta_fraction", o.dense.zeta_fraction},
+      {"complete", o.dense.complete},
+  };
+  nlohmann::json brute = nlohmann::json::array();
+  for (const ScoredMap& b : r.brute) brute.push_back({{"pairs", pairs_json(b.map)}, {"D_iso", b.distortion}});
+  j["brute_force"] = brute;
+  j["initialisations"] = r.candidate_labels;
+  j["winner_initialisation"] = r.winner_candidate;
+  nlohmann::json votes = nlohmann::json::array();
+  for (const VertexMatch& m : r.sparse.map) votes.push_back(m.vote);
+  j["sparse"] = {{"pairs", pairs_json(r.sparse.map)},
+                 {"votes", votes},
+                 {"D_iso", r.sparse.distortion},
+                 {"triplet", pairs_json(r.sparse.triplet)}};
+  j["refined"] = {{"pairs", pairs_json(r.refined.map)},
+                  {"D_iso", r.refined_distortion},
+                  {"trimmed", r.refined.trimmed},
+                  {"recovered", r.refined.recovered},
+                  {"confident", r.refined.confident}};
+  j["robust"] = {{"pairs", pairs_json(r.refined.robust)}};
+  j["anchors"] = {{"count", r.anchors.size()}};
+  j["dense"] = {{"source_vertices", r.source_vertices},
+                {"target_vertices", r.target_vertices},
+                {"unmatched", r.dense.unmatched},
+                {"no_candidate", r.dense.no_candidate},
+                {"inconsistent", r.dense.inconsistent},
+                {"mean_candidates", r.dense.mean_candidates}};
+  j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
+                {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
+                {"dense", r.times.dense},         {"total", r.times.total}};
+  return j;
+}
+
+}  // namespace reodesic

@@ -1,0 +1,117 @@
+#include "reodesic/match/shape_data.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "reodesic/core/errors.h"
+#include "reodesic/geometry/normalize.h"
+#include "reodesic/spectral/laplacian.h"
+
+namespace reodesic {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Lowest-index vertex of the largest connected component of the edge graph (isolated, i.e.
+// unreferenced, vertices are components of size one and never win).
+int seed_in_largest_component(const EdgeGraph& graph) {
+  const int n = graph.num_vertices();
+  std::vector<int> label(static_cast<std::size_t>(n), -1);
+  int best_seed = 0, best_size = 0;
+  std::vector<int> stack;
+  for (int v = 0; v < n; ++v) {
+    if (label[static_cast<std::size_t>(v)] >= 0) continue;
+    int size = 0;
+    stack.assign(1, v);
+    label[static_cast<std::size_t>(v)] = v;
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      ++size;
+      for (int e = graph.offsets[static_cast<std::size_t>(x)]; e < graph.offsets[static_cast<std::size_t>(x) + 1]; ++e) {
+        const int y = graph.neighbors[static_cast<std::size_t>(e)];
+        if (label[static_cast<std::size_t>(y)] < 0) {
+          label[static_cast<std::size_t>(y)] = v;
+          stack.push_back(y);
+        }
+      }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best_seed = v;
+    }
+  }
+  return best_seed;
+}
+
+}  // namespace
+
+ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
+  auto start = std::chrono::steady_clock::now();
+  NormalizedMesh normalized = normalize_unit_area(input);
+  mesh = std::move(normalized.mesh);
+  scale = normalized.scale;
+  graph = build_edge_graph(mesh);
+  mean_edge = graph.mean_edge_length();
+  const Eigen::SparseMatrix<double> L = cotan_laplacian(mesh);
+  mass = lumped_mass(mesh);
+  times.laplacian = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  spectrum = laplacian_spectrum(L, mass, options.spectrum);
+  times.eigen = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  SamplingOptions sampling;
+  sampling.num_samples = options.num_samples;
+  sampling.seed_vertex = seed_in_largest_component(graph);
+  samples = farthest_point_sampling(graph, sampling);
+  sample_row_.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  for (int r = 0; r < samples.num_sources(); ++r) sample_row_[static_cast<std::size_t>(sample_vertex(r))] = r;
+  agd = average_geodesic_distance(samples);
+  barycentric = std::make_unique<BarycentricGeodesic>(samples);
+  sampling_radius = barycentric->sigma();
+  max_geodesic = 0;
+  for (Eigen::Index i = 0; i < samples.dist.size(); ++i) {
+    const double d = samples.dist.data()[i];
+    if (std::isfinite(d)) max_geodesic = std::max(max_geodesic, d);
+  }
+  times.sampling = seconds_since(start);
+}
+
+void ShapeData::set_heat_times(const std::vector<double>& t) {
+  heat_times = t;
+  hks = heat_kernel_signature(spectrum, heat_times);
+  std::vector<int> refs(samples.sources.begin(), samples.sources.end());
+  heat_to_samples_.assign(heat_times.size(), Eigen::MatrixXd());
+  tbb::parallel_for(std::size_t{0}, heat_times.size(), [&](std::size_t i) {
+    heat_to_samples_[i] = heat_kernel_columns(spectrum, heat_times[i], refs);
+  });
+}
+
+const double* ShapeData::row(int vertex) const {
+  const int r = sample_row(vertex);
+  if (r >= 0) return samples.dist.row(r).data();
+  auto it = extra_rows_.find(vertex);
+  if (it == extra_rows_.end())
+    throw Error("internal: no geodesic row for anchor vertex " + std::to_string(vertex));
+  return it->second.data();
+}
+
+void ShapeData::ensure_rows(std::span<const int> vertices) {
+  std::vector<int> missing;
+  for (int v : vertices)
+    if (sample_row(v) < 0 && !extra_rows_.count(v)) missing.push_back(v);
+  std::sort(missing.begin(), missing.end());
+  missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+  std::vector<std::vector<double>> rows(missing.size());
+  tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t i) { rows[i] = dijkstra(graph, missing[i]); });
+  for (std::size_t i = 0; i < missing.size(); ++i) extra_rows_.emplace(missing[i], std::move(rows[i]));
+}
+
+}  // namespace reodesic

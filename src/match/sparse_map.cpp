@@ -1,0 +1,197 @@
+#include "reodesic/match/sparse_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+
+SamplePaths::SamplePaths(const ShapeData& shape, int path_vertices) : N_(shape.num_samples()), U_(path_vertices) {
+  if (U_ < 2) throw InvalidInputError("U (path vertices) must be at least 2");
+  vertices_.assign(static_cast<std::size_t>(N_) * N_ * U_, -1);
+  for (int i = 0; i < N_; ++i)
+    for (int l = i + 1; l < N_; ++l) {
+      // The shortest path from s_i to s_l, read from s_i's Dijkstra tree.
+      const std::vector<int> p = shape.samples.path(i, shape.sample_vertex(l));
+      if (p.empty()) continue;
+      std::vector<double> arc(p.size(), 0.0);
+      for (std::size_t k = 1; k < p.size(); ++k)
+        arc[k] = arc[k - 1] + (shape.mesh.V.row(p[k]) - shape.mesh.V.row(p[k - 1])).norm();
+      int* fwd = &vertices_[(static_cast<std::size_t>(i) * N_ + l) * U_];
+      int* bwd = &vertices_[(static_cast<std::size_t>(l) * N_ + i) * U_];
+      std::size_t k = 0;
+      for (int u = 0; u < U_; ++u) {
+        // The path vertex closest in arc length to u / (U - 1) of the way.
+        const double want = arc.back() * u / (U_ - 1);
+        while (k + 1 < p.size() && std::abs(arc[k + 1] - want) <= std::abs(arc[k] - want)) ++k;
+        fwd[u] = p[k];
+      }
+      fwd[0] = p.front();
+      fwd[U_ - 1] = p.back();
+      for (int u = 0; u < U_; ++u) bwd[u] = fwd[U_ - 1 - u];
+    }
+}
+
+const int* SamplePaths::path(int i, int l) const {
+  const int* p = &vertices_[(static_cast<std::size_t>(i) * N_ + l) * U_];
+  return p[0] < 0 ? nullptr : p;
+}
+
+bool endpoint_compatible(const ShapeData& S, const ShapeData& T, const SparseMap& triplet, int s, int t,
+                         const SparseOptions& options) {
+  const FilterOptions& f = options.filter;
+  if (f.hks_filter && std::abs(S.hks[s] - T.hks[t]) > f.hks_tolerance) return false;
+  if (f.reodesic_filter) {
+    const double slack = f.ratio_slack_edges * T.mean_edge;
+    for (const VertexMatch& m : triplet) {
+      // Eq. (11): reodesic distances from the endpoints to each triplet vertex, through the triplet.
+      const DistancePair d = compared_distances(S, T, triplet, s, m.source, t, m.target, options.distance);
+      if (!ratio_compatible(d.source, d.target, f.rho, slack)) return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// Augmented-path vectors (Eq. 9) for every ordered sample pair whose path exists and is `wanted`:
+// U vectors of D entries each, unit length.
+class PathVectors {
+ public:
+  PathVectors(const ShapeData& shape, const SamplePaths& paths, const std::vector<int>& triplet_rows,
+              const std::vector<char>& wanted_pair, bool heat)
+      : N_(shape.num_samples()), U_(paths.path_vertices()) {
+    const int T = heat ? static_cast<int>(shape.heat_times.size()) : 1;
+    D_ = 5 * T;
+    data_.assign(static_cast<std::size_t>(N_) * N_ * U_ * D_, 0.0f);
+    for (int i = 0; i < N_; ++i)
+      for (int l = 0; l < N_; ++l) {
+        if (i == l || !wanted_pair[static_cast<std::size_t>(i) * N_ + l]) continue;
+        const int* p = paths.path(i, l);
+        if (!p) continue;
+        const int refs[5] = {i, l, triplet_rows[0], triplet_rows[1], triplet_rows[2]};
+        for (int u = 0; u < U_; ++u) {
+          float* h = at(i, l, u);
+          double norm2 = 0;
+          for (int r = 0; r < 5; ++r)
+            for (int t = 0; t < T; ++t) {
+              // heat: k_tau(p_u, r) (Eq. 9); geodesic: d(r, p_u) (the r_pu of Section 4.6)
+              const double value = heat ? shape.heat_to_sample(t, p[u], refs[r])
+                                        : shape.samples.dist(refs[r], p[u]);
+              h[r * T + t] = static_cast<float>(value);
+              norm2 += value * value;
+            }
+          const double inv = norm2 > 0 ? 1.0 / std::sqrt(norm2) : 0.0;
+          for (int d = 0; d < D_; ++d) h[d] = static_cast<float>(h[d] * inv);
+        }
+      }
+  }
+  float* at(int i, int l, int u) { return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * D_]; }
+  const float* at(int i, int l, int u) const {
+    return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * D_];
+  }
+  int dim() const { return D_; }
+
+ private:
+  int N_, U_, D_ = 0;
+  std::vector<float> data_;
+};
+
+}  // namespace
+
+SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, const SamplePaths& PS,
+                                     const SamplePaths& PT, const SparseMap& triplet, const SparseOptions& options) {
+  const int N = S.num_samples(), NT = T.num_samples();
+  if (NT != N) throw InvalidInputError("both shapes need the same number of samples");
+  const int U = options.path_vertices;
+  std::vector<int> rows_s, rows_t;
+  for (const VertexMatch& m : triplet) {
+    rows_s.push_back(S.sample_row(m.source));
+    rows_t.push_back(T.sample_row(m.target));
+    if (rows_s.back() < 0 || rows_t.back() < 0) throw Error("internal: sparse triplet must be samples");
+  }
+
+  // Section 4.8: which endpoint matches (s_i, t_j) survive the filters.
+  std::vector<std::vector<int>> compatible(static_cast<std::size_t>(N));
+  std::vector<char> target_used(static_cast<std::size_t>(N), 0);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j)
+      if (endpoint_compatible(S, T, triplet, S.sample_vertex(i), T.sample_vertex(j), options)) {
+        compatible[static_cast<std::size_t>(i)].push_back(j);
+        target_used[static_cast<std::size_t>(j)] = 1;
+      }
+
+  std::vector<char> wanted_s(static_cast<std::size_t>(N) * N, 0), wanted_t(static_cast<std::size_t>(N) * N, 0);
+  for (int i = 0; i < N; ++i)
+    for (int l = i + 1; l < N; ++l)
+      wanted_s[static_cast<std::size_t>(i) * N + l] =
+          !compatible[static_cast<std::size_t>(i)].empty() && !compatible[static_cast<std::size_t>(l)].empty();
+  for (int j = 0; j < N; ++j)
+    for (int m = 0; m < N; ++m)
+      wanted_t[static_cast<std::size_t>(j) * N + m] = j != m && target_used[static_cast<std::size_t>(j)] && target_used[static_cast<std::size_t>(m)];
+  const PathVectors HS(S, PS, rows_s, wanted_s, options.heat_vectors);
+  const PathVectors HT(T, PT, rows_t, wanted_t, options.heat_vectors);
+  const int D = HS.dim();
+
+  // Algorithm 1: the least dissimilar target path for each source path, fuzzy votes at its endpoints.
+  std::vector<double> votes(static_cast<std::size_t>(N) * N, 0.0);
+  for (int i = 0; i < N; ++i)
+    for (int l = i + 1; l < N; ++l) {
+      if (!wanted_s[static_cast<std::size_t>(i) * N + l] || !PS.path(i, l)) continue;
+      double best = std::numeric_limits<double>::infinity();
+      int best_j = -1, best_m = -1;
+      for (int j : compatible[static_cast<std::size_t>(i)])
+        for (int m : compatible[static_cast<std::size_t>(l)]) {
+          if (j == m || !PT.path(j, m)) continue;
+          double sum = 0;
+          for (int u = 0; u < U && sum < best; ++u) {
+            const float* hp = HS.at(i, l, u);
+            const float* hq = HT.at(j, m, u);
+            float linf = 0;
+            for (int d = 0; d < D; ++d) linf = std::max(linf, std::abs(hp[d] - hq[d]));
+            sum += linf;  // ||h_pu - h_qu||_inf (Section 4.6)
+          }
+          if (sum < best) {
+            best = sum;
+            best_j = j;
+            best_m = m;
+          }
+        }
+      if (best_j < 0) continue;
+      const double vote = 1.0 - best / U;  // 1 - delta, delta = minOvDissim / U
+      votes[static_cast<std::size_t>(i) * N + best_j] += vote;
+      votes[static_cast<std::size_t>(l) * N + best_m] += vote;
+    }
+
+  // Section 4.6.1: highest vote per source, then one source per target (the highest vote wins).
+  std::vector<int> choice(static_cast<std::size_t>(N), -1);
+  for (int i = 0; i < N; ++i) {
+    double best = 0;
+    for (int j = 0; j < N; ++j)
+      if (votes[static_cast<std::size_t>(i) * N + j] > best) {
+        best = votes[static_cast<std::size_t>(i) * N + j];
+        choice[static_cast<std::size_t>(i)] = j;
+      }
+  }
+  std::vector<int> owner(static_cast<std::size_t>(N), -1);
+  for (int i = 0; i < N; ++i) {
+    const int j = choice[static_cast<std::size_t>(i)];
+    if (j < 0) continue;
+    const int o = owner[static_cast<std::size_t>(j)];
+    if (o < 0 || votes[static_cast<std::size_t>(i) * N + j] > votes[static_cast<std::size_t>(o) * N + j])
+      owner[static_cast<std::size_t>(j)] = i;
+  }
+  SparseResult result;
+  result.triplet = triplet;
+  for (int i = 0; i < N; ++i) {
+    const int j = choice[static_cast<std::size_t>(i)];
+    if (j >= 0 && owner[static_cast<std::size_t>(j)] == i)
+      result.map.push_back({S.sample_vertex(i), T.sample_vertex(j), votes[static_cast<std::size_t>(i) * N + j]});
+  }
+  result.distortion = isometric_distortion(S, T, result.map, triplet, options.distance).total;
+  return result;
+}
+
+}  // namespace reodesic
