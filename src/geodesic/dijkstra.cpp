@@ -1,0 +1,207 @@
+// Dijkstra geodesics on the edge graph (Section 4.2), the per-sample table and the barycentric
+// estimate of Eqs. (12)-(13).
+#include "reodesic/geodesic/dijkstra.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <string>
+#include <utility>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+
+namespace {
+
+void check_vertex(const EdgeGraph& graph, int v, const char* what) {
+  if (v < 0 || v >= graph.num_vertices())
+    throw InvalidInputError(std::string(what) + ": vertex " + std::to_string(v) + " out of range");
+}
+
+// Single-source Dijkstra writing into caller-owned rows (so the table's rows are filled in place).
+// Binary heap with lazy deletion: a vertex may be pushed more than once; stale entries are skipped
+// when popped. Ties in the heap break by vertex index, so the predecessor tree is deterministic.
+void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop_after, double* dist,
+                   int* pred) {
+  const int n = graph.num_vertices();
+  std::fill(dist, dist + n, kUnreachable);
+  std::fill(pred, pred + n, -1);
+  std::vector<char> settled(static_cast<std::size_t>(n), 0);
+
+  // Vertices that must be settled before an early stop (duplicates counted once).
+  std::vector<char> wanted;
+  int remaining = 0;
+  if (!stop_after.empty()) {
+    wanted.assign(static_cast<std::size_t>(n), 0);
+    for (int v : stop_after)
+      if (!wanted[v]) {
+        wanted[v] = 1;
+        ++remaining;
+      }
+  }
+
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+  dist[source] = 0.0;
+  heap.emplace(0.0, source);
+  while (!heap.empty()) {
+    const auto [d, u] = heap.top();
+    heap.pop();
+    if (settled[u]) continue;
+    settled[u] = 1;
+    if (!wanted.empty() && wanted[u] && --remaining == 0) break;
+    for (int e = graph.offsets[u]; e < graph.offsets[u + 1]; ++e) {
+      const int w = graph.neighbors[e];
+      const double nd = d + graph.lengths[e];
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        pred[w] = u;
+        heap.emplace(nd, w);
+      }
+    }
+  }
+  if (!wanted.empty()) {
+    // After an early stop only settled distances are final; the rest are reported as unreached.
+    for (int v = 0; v < n; ++v)
+      if (!settled[v]) {
+        dist[v] = kUnreachable;
+        pred[v] = -1;
+      }
+  }
+}
+
+}  // namespace
+
+std::vector<double> dijkstra(const EdgeGraph& graph, int source, std::span<const int> stop_after,
+                             std::vector<int>* predecessor) {
+  check_vertex(graph, source, "dijkstra");
+  for (int v : stop_after) check_vertex(graph, v, "dijkstra (stop_after)");
+  const auto n = static_cast<std::size_t>(graph.num_vertices());
+  std::vector<double> dist(n);
+  std::vector<int> local;
+  std::vector<int>& pred = predecessor ? *predecessor : local;
+  pred.resize(n);
+  dijkstra_into(graph, source, stop_after, dist.data(), pred.data());
+  return dist;
+}
+
+std::vector<int> GeodesicTable::path(int row, int v) const {
+  if (row < 0 || row >= num_sources()) throw InvalidInputError("GeodesicTable::path: row out of range");
+  if (v < 0 || v >= dist.cols()) throw InvalidInputError("GeodesicTable::path: vertex out of range");
+  std::vector<int> chain;
+  if (!std::isfinite(dist(row, v))) return chain;
+  // Walk the predecessor tree back to the source; a tree path has at most #V vertices.
+  for (int u = v; u != -1 && static_cast<Eigen::Index>(chain.size()) <= dist.cols(); u = pred(row, u))
+    chain.push_back(u);
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+GeodesicTable geodesic_table(const EdgeGraph& graph, std::span<const int> sources) {
+  for (int s : sources) check_vertex(graph, s, "geodesic_table");
+  GeodesicTable table;
+  table.sources.assign(sources.begin(), sources.end());
+  const int n = graph.num_vertices();
+  const int N = table.num_sources();
+  table.dist.resize(N, n);
+  table.pred.resize(N, n);
+  // One task per row: each row is written by exactly one task, so the table does not depend on the
+  // thread count or scheduling.
+  tbb::parallel_for(0, N, [&](int r) {
+    dijkstra_into(graph, table.sources[r], {}, table.dist.row(r).data(), table.pred.row(r).data());
+  });
+  return table;
+}
+
+void append_source(GeodesicTable& table, const EdgeGraph& graph, int source) {
+  check_vertex(graph, source, "append_source");
+  const int n = graph.num_vertices();
+  if (table.num_sources() > 0 && table.dist.cols() != n)
+    throw InvalidInputError("append_source: table was built on a different graph");
+  const int r = table.num_sources();
+  table.sources.push_back(source);
+  // Row-major storage: growing by one row keeps the existing rows where they are.
+  table.dist.conservativeResize(r + 1, n);
+  table.pred.conservativeResize(r + 1, n);
+  dijkstra_into(graph, source, {}, table.dist.row(r).data(), table.pred.row(r).data());
+}
+
+BarycentricGeodesic::BarycentricGeodesic(const GeodesicTable& table) : table_(&table) {
+  const int N = table.num_sources();
+  const auto n = table.dist.cols();
+
+  // Sampling radius sigma: mean over samples of the distance to the nearest other sample (Eq. 12).
+  double sum = 0.0;
+  int count = 0;
+  for (int r = 0; r < N; ++r) {
+    double nearest = kUnreachable;
+    for (int q = 0; q < N; ++q)
+      if (q != r && table.sources[q] != table.sources[r])
+        nearest = std::min(nearest, table.dist(r, table.sources[q]));
+    if (std::isfinite(nearest)) {
+      sum += nearest;
+      ++count;
+    }
+  }
+  sigma_ = count > 0 ? sum / count : 0.0;
+  // Degenerate sampling (one sample, or all in separate components): any positive scale keeps the
+  // weights defined; with at most one reaching representative per vertex they do not matter anyway.
+  if (!(sigma_ > 0.0) || !std::isfinite(sigma_)) sigma_ = 1.0;
+
+  rep_.setConstant(n, 3, -1);
+  weight_.setZero(n, 3);
+  for (Eigen::Index v = 0; v < n; ++v) {
+    // The three nearest samples by g(r, v): the column v of the table (ties to the lower row).
+    int best[3] = {-1, -1, -1};
+    double bd[3] = {kUnreachable, kUnreachable, kUnreachable};
+    for (int r = 0; r < N; ++r) {
+      const double d = table.dist(r, v);
+      if (!(d < bd[2])) continue;
+      int k = 2;
+      while (k > 0 && d < bd[k - 1]) {
+        bd[k] = bd[k - 1];
+        best[k] = best[k - 1];
+        --k;
+      }
+      bd[k] = d;
+      best[k] = r;
+    }
+    // Eq. (12): exp(-g / sigma), normalised to sum to 1. Factoring out exp(-g_min / sigma) first
+    // avoids underflow to 0/0 for vertices far from every sample.
+    double total = 0.0;
+    double w[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; ++k)
+      if (best[k] >= 0) {
+        w[k] = std::exp(-(bd[k] - bd[0]) / sigma_);
+        total += w[k];
+      }
+    for (int k = 0; k < 3; ++k) {
+      rep_(v, k) = best[k];
+      weight_(v, k) = total > 0.0 ? w[k] / total : 0.0;
+    }
+  }
+}
+
+double BarycentricGeodesic::operator()(int v, int v_prime) const {
+  const auto n = table_->dist.cols();
+  if (v < 0 || v >= n || v_prime < 0 || v_prime >= n)
+    throw InvalidInputError("BarycentricGeodesic: vertex out of range");
+  // Eq. (13): g(v, v') = sum_i w_i(v) g(r_i, v'). A representative that does not reach v' (another
+  // component) is left out and the remaining weights renormalised, rather than forming 0 * inf.
+  double sum = 0.0, wsum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const int r = rep_(v, k);
+    if (r < 0) continue;
+    const double d = table_->dist(r, v_prime);
+    if (!std::isfinite(d)) continue;
+    sum += weight_(v, k) * d;
+    wsum += weight_(v, k);
+  }
+  return wsum > 0.0 ? sum / wsum : kUnreachable;
+}
+
+}  // namespace reodesic

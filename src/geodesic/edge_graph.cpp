@@ -1,0 +1,57 @@
+// Compressed-row edge graph of a triangle mesh (the domain of Dijkstra, Section 4.2).
+#include "reodesic/geodesic/edge_graph.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+
+double EdgeGraph::mean_edge_length() const {
+  // Each undirected edge is stored twice with the same length, so the mean over the directed
+  // entries equals the mean over undirected edges.
+  if (lengths.empty()) return 0.0;
+  return std::accumulate(lengths.begin(), lengths.end(), 0.0) / static_cast<double>(lengths.size());
+}
+
+EdgeGraph build_edge_graph(const Mesh& mesh) {
+  if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
+    throw InvalidInputError("build_edge_graph: V and F must have 3 columns");
+  const int n = mesh.num_vertices();
+  if (mesh.F.size() > 0 && (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= n))
+    throw InvalidInputError("build_edge_graph: face index out of range");
+
+  // Directed half-edges (a, b) packed as one 64-bit key, sorted, deduplicated: the sorted order is
+  // exactly the CSR order (by source, then by neighbour), and duplicates from shared or non-manifold
+  // edges collapse to one.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(static_cast<std::size_t>(mesh.num_faces()) * 6);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const auto a = static_cast<std::uint64_t>(mesh.F(f, c));
+      const auto b = static_cast<std::uint64_t>(mesh.F(f, (c + 1) % 3));
+      if (a == b) continue;  // a degenerate face with a repeated corner has no such edge
+      keys.push_back((a << 32) | b);
+      keys.push_back((b << 32) | a);
+    }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  EdgeGraph g;
+  g.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+  g.neighbors.resize(keys.size());
+  g.lengths.resize(keys.size());
+  for (std::size_t e = 0; e < keys.size(); ++e) {
+    const int a = static_cast<int>(keys[e] >> 32);
+    const int b = static_cast<int>(keys[e] & 0xffffffffu);
+    ++g.offsets[static_cast<std::size_t>(a) + 1];
+    g.neighbors[e] = b;
+    g.lengths[e] = (mesh.V.row(a) - mesh.V.row(b)).norm();
+  }
+  std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
+  return g;
+}
+
+}  // namespace reodesic

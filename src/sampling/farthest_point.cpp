@@ -1,0 +1,76 @@
+// Farthest-point sampling (Eldar et al. 1997; Section 4.5) and AGD (Hilaga et al. 2001; Section 4.9).
+#include "reodesic/sampling/farthest_point.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+
+namespace {
+
+// argmax of key over vertices allowed by `ok`, finite keys only, ties to the lower index; -1 if none.
+template <typename Ok>
+int argmax_finite(const std::vector<double>& key, Ok ok) {
+  int best = -1;
+  for (int v = 0; v < static_cast<int>(key.size()); ++v)
+    if (std::isfinite(key[v]) && ok(v) && (best < 0 || key[v] > key[best])) best = v;
+  return best;
+}
+
+}  // namespace
+
+GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOptions& options) {
+  const int n = graph.num_vertices();
+  if (options.num_samples < 1) throw InvalidInputError("farthest_point_sampling: num_samples must be >= 1");
+  if (options.seed_vertex < 0 || options.seed_vertex >= n)
+    throw InvalidInputError("farthest_point_sampling: seed vertex out of range");
+
+  // The seed itself is not a sample: it only chooses the first one (the farthest vertex from it), so
+  // that the first samples land on extremities whatever the seed.
+  const std::vector<double> from_seed = dijkstra(graph, options.seed_vertex);
+  int component = 0;
+  for (double d : from_seed) component += std::isfinite(d);
+  if (component < options.num_samples)
+    throw InvalidInputError("farthest_point_sampling: the seed's component has " + std::to_string(component) +
+                            " vertices, fewer than the " + std::to_string(options.num_samples) +
+                            " samples asked for");
+
+  std::vector<char> chosen(static_cast<std::size_t>(n), 0);
+  auto not_chosen = [&](int v) { return !chosen[v]; };
+  GeodesicTable table;
+  // min over chosen samples of g(s, v): the quantity whose argmax is the next sample.
+  std::vector<double> cover = from_seed;
+  int next = argmax_finite(from_seed, not_chosen);
+  for (int k = 0; k < options.num_samples; ++k) {
+    chosen[next] = 1;
+    append_source(table, graph, next);
+    const auto row = table.dist.row(k);
+    if (k == 0)
+      for (int v = 0; v < n; ++v) cover[v] = row[v];
+    else
+      for (int v = 0; v < n; ++v) cover[v] = std::min(cover[v], row[v]);
+    if (k + 1 < options.num_samples) next = argmax_finite(cover, not_chosen);
+  }
+  return table;
+}
+
+Eigen::VectorXd average_geodesic_distance(const GeodesicTable& table) {
+  const auto n = table.dist.cols();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXi count = Eigen::VectorXi::Zero(n);
+  // Row by row (the table is row-major); unreachable entries are skipped, not averaged in.
+  for (int r = 0; r < table.num_sources(); ++r)
+    for (Eigen::Index v = 0; v < n; ++v)
+      if (std::isfinite(table.dist(r, v))) {
+        sum[v] += table.dist(r, v);
+        ++count[v];
+      }
+  Eigen::VectorXd agd(n);
+  for (Eigen::Index v = 0; v < n; ++v) agd[v] = count[v] > 0 ? sum[v] / count[v] : kUnreachable;
+  return agd;
+}
+
+}  // namespace reodesic
