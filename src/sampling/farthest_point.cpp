@@ -40,19 +40,29 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
 
   std::vector<char> chosen(static_cast<std::size_t>(n), 0);
   auto not_chosen = [&](int v) { return !chosen[v]; };
+  // The table is allocated once at its final size and filled row by row: growing it one row at a
+  // time (append_source) copies the whole table each time, which at N = 50 on 12.5K vertices cost
+  // as much as a third of the Dijkstra runs themselves.
+  const int N = options.num_samples;
   GeodesicTable table;
+  table.sources.reserve(static_cast<std::size_t>(N));
+  table.dist.resize(N, n);
+  table.pred.resize(N, n);
   // min over chosen samples of g(s, v): the quantity whose argmax is the next sample.
-  std::vector<double> cover = from_seed;
+  std::vector<double> cover;
+  std::vector<int> pred;
   int next = argmax_finite(from_seed, not_chosen);
-  for (int k = 0; k < options.num_samples; ++k) {
+  for (int k = 0; k < N; ++k) {
     chosen[next] = 1;
-    append_source(table, graph, next);
-    const auto row = table.dist.row(k);
+    table.sources.push_back(next);
+    const std::vector<double> row = dijkstra(graph, next, {}, &pred);
+    table.dist.row(k) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), n);
+    table.pred.row(k) = Eigen::Map<const Eigen::RowVectorXi>(pred.data(), n);
     if (k == 0)
-      for (int v = 0; v < n; ++v) cover[v] = row[v];
+      cover = row;
     else
       for (int v = 0; v < n; ++v) cover[v] = std::min(cover[v], row[v]);
-    if (k + 1 < options.num_samples) next = argmax_finite(cover, not_chosen);
+    if (k + 1 < N) next = argmax_finite(cover, not_chosen);
   }
   return table;
 }

@@ -38,7 +38,8 @@ struct GeodesicTable {
 // One Dijkstra per source, in parallel (deterministic: each row is written by one task).
 GeodesicTable geodesic_table(const EdgeGraph& graph, std::span<const int> sources);
 
-// Appends one row (for a new source) to the table; used by farthest-point sampling.
+// Appends one row (for a new source) to the table. Each call copies the table (Eigen cannot reserve),
+// so farthest-point sampling, which knows N up front, fills a preallocated table instead.
 void append_source(GeodesicTable& table, const EdgeGraph& graph, int source);
 
 // Barycentric geodesic estimate between two arbitrary vertices (Eqs. 12-13, Section 4.8): each vertex

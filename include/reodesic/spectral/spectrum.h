@@ -24,8 +24,11 @@ struct Spectrum {
 
 // Solves with Spectra's SymGEigsShiftSolver (shift-invert, sparse LDLT of L - sigma A). A mesh with C
 // connected components has C zero eigenvalues; they are computed and dropped, so `values` holds the
-// E smallest strictly positive ones. Throws SolverError if Spectra does not converge or the
-// factorisation fails, InvalidInputError if E >= #V.
+// E smallest strictly positive ones. Vertices whose row of L is empty (unreferenced, or only in
+// zero-area triangles) are left out of the solve and their eigenfunction entries are 0. Below 300
+// vertices a dense solve is used instead (same contract). Throws SolverError if Spectra does not
+// converge or the factorisation fails, InvalidInputError if E >= #V (or >= the referenced vertices)
+// or the shift is not negative.
 Spectrum laplacian_spectrum(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& mass,
                             const SpectrumOptions& options = {});
 
