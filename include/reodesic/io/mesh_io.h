@@ -15,6 +15,11 @@ namespace reodesic {
 // Throws IOError (missing/unreadable file) or InvalidInputError (empty, truncated, wrong header, face
 // index out of range, NaN/Inf coordinate, face with fewer than 3 vertices, ...), each with one line
 // that names the file and the problem.
+// Reading does NOT drop or alter faces: degenerate triangles, repeated corners, duplicate faces,
+// non-manifold configurations and unreferenced vertices all come through as they are in the file (the
+// operators downstream decide what to do with them; `reodesic info` reports them). The only change is
+// that polygons with more than 3 corners become triangle fans (v0 v1 v2), (v0 v2 v3), ... in file
+// order. OBJ negative (relative) indices are resolved; OFF and PLY indices are 0-based, OBJ 1-based.
 Mesh read_mesh(const std::filesystem::path& path);
 
 // Writes OFF or PLY (by extension; PLY is binary little-endian unless ascii is set). `colors`, if
