@@ -1,10 +1,58 @@
+// `reodesic info MESH [--json]`: what the reader made of a mesh file, and how awkward the mesh is.
+#include <memory>
+#include <string>
+
+#include <fmt/core.h>
+
 #include "commands.h"
+#include "reodesic/check/mesh_info.h"
+#include "reodesic/io/mesh_io.h"
 
 namespace reodesic::cli {
+namespace {
+
+struct InfoOptions {
+  std::string mesh;
+  bool json = false;
+};
+
+void run_info(const InfoOptions& opt) {
+  const MeshInfo info = mesh_info(read_mesh(opt.mesh));
+  if (opt.json) {
+    nlohmann::json j = to_json(info);
+    j["file"] = opt.mesh;
+    fmt::print("{}\n", j.dump(2));
+    return;
+  }
+  auto row = [](const char* label, const std::string& value) { fmt::print("{:<24}{}\n", label, value); };
+  auto count = [&](const char* label, int n) { row(label, fmt::format("{}", n)); };
+  row("file", opt.mesh);
+  count("vertices", info.vertices);
+  count("faces", info.faces);
+  count("edges", info.edges);
+  count("connected components", info.connected_components);
+  count("boundary loops", info.boundary_loops);
+  count("boundary edges", info.boundary_edges);
+  count("euler characteristic", info.euler_characteristic);
+  row("genus", fmt::format("{:g}", info.genus));
+  count("non-manifold edges", info.non_manifold_edges);
+  count("non-manifold vertices", info.non_manifold_vertices);
+  count("degenerate faces", info.degenerate_faces);
+  count("unreferenced vertices", info.unreferenced_vertices);
+  row("surface area", fmt::format("{:.6g}", info.surface_area));
+  row("mean edge length", fmt::format("{:.6g}", info.mean_edge_length));
+  row("bounding box min", fmt::format("{:.6g} {:.6g} {:.6g}", info.bbox_min[0], info.bbox_min[1], info.bbox_min[2]));
+  row("bounding box max", fmt::format("{:.6g} {:.6g} {:.6g}", info.bbox_max[0], info.bbox_max[1], info.bbox_max[2]));
+}
+
+}  // namespace
 
 void register_info(CLI::App& app) {
-  auto* sub = app.add_subcommand("info", "(not yet implemented)");
-  sub->callback([] {});
+  auto opt = std::make_shared<InfoOptions>();
+  auto* sub = app.add_subcommand("info", "Print the topology and geometry statistics of a mesh (OFF, OBJ, PLY)");
+  sub->add_option("mesh", opt->mesh, "Mesh file (.off, .obj or .ply)")->required();
+  sub->add_flag("--json", opt->json, "Print one JSON object instead of aligned text");
+  sub->callback([opt] { run_info(*opt); });
 }
 
 }  // namespace reodesic::cli

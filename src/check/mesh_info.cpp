@@ -1,0 +1,227 @@
+#include "reodesic/check/mesh_info.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <fmt/core.h>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+namespace {
+
+// Union-find with path halving; used for the components of the mesh and of each vertex's link.
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int find(int x) {
+    while (parent_[x] != x) {
+      auto& p = parent_[x];
+      p = parent_[p];
+      x = p;
+    }
+    return x;
+  }
+  void unite(int a, int b) { parent_[find(a)] = find(b); }
+
+ private:
+  std::vector<int> parent_;
+};
+
+std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (lo << 32) | hi;
+}
+int key_lo(std::uint64_t k) { return static_cast<int>(k >> 32); }
+int key_hi(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
+
+// The number of closed boundary walks. Each walk starts on an unused boundary edge and ends when it
+// comes back to its start vertex, so two loops that touch at one vertex (a bowtie) count as two;
+// undirected, so inconsistently oriented faces do not break the walk. A walk that gets stuck (only
+// possible around non-manifold edges) still counts as one loop.
+int count_boundary_loops(int num_vertices, const std::vector<std::uint64_t>& boundary) {
+  const int nb = static_cast<int>(boundary.size());
+  std::vector<int> start(num_vertices + 1, 0);
+  for (std::uint64_t k : boundary) {
+    ++start[key_lo(k) + 1];
+    ++start[key_hi(k) + 1];
+  }
+  for (int v = 0; v < num_vertices; ++v) start[v + 1] += start[v];
+  std::vector<int> incident(2 * nb);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int e = 0; e < nb; ++e) {
+    incident[fill[key_lo(boundary[e])]++] = e;
+    incident[fill[key_hi(boundary[e])]++] = e;
+  }
+  std::vector<char> used(nb, 0);
+  std::vector<int> cursor(start.begin(), start.end() - 1);  // first possibly unused incident edge
+  auto next_unused = [&](int v) {
+    int& c = cursor[v];
+    while (c < start[v + 1] && used[incident[c]]) ++c;
+    return c < start[v + 1] ? incident[c] : -1;
+  };
+  int loops = 0;
+  for (int e0 = 0; e0 < nb; ++e0) {
+    if (used[e0]) continue;
+    used[e0] = 1;
+    const int first = key_lo(boundary[e0]);
+    int v = key_hi(boundary[e0]);
+    while (v != first) {
+      const int e = next_unused(v);
+      if (e < 0) break;
+      used[e] = 1;
+      const std::uint64_t k = boundary[e];
+      v = key_lo(k) == v ? key_hi(k) : key_lo(k);
+    }
+    ++loops;
+  }
+  return loops;
+}
+
+}  // namespace
+
+MeshInfo mesh_info(const Mesh& mesh) {
+  const Eigen::MatrixXd& V = mesh.V;
+  const Eigen::MatrixXi& F = mesh.F;
+  if (V.cols() != 3 || (F.size() > 0 && F.cols() != 3))
+    throw InvalidInputError("mesh_info: the mesh must be #V by 3 positions and #F by 3 triangles");
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= nv))
+    throw InvalidInputError("mesh_info: a face index is out of range");
+
+  MeshInfo info;
+  info.vertices = nv;
+  info.faces = nf;
+
+  // Referenced vertices, components, and the vertex-to-face incidence.
+  std::vector<int> valence(nv, 0);
+  DisjointSets components(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      ++valence[F(f, k)];
+      components.unite(F(f, k), F(f, (k + 1) % 3));
+    }
+  int referenced = 0;
+  for (int v = 0; v < nv; ++v)
+    if (valence[v] > 0) {
+      ++referenced;
+      if (components.find(v) == v) ++info.connected_components;
+    }
+  info.unreferenced_vertices = nv - referenced;
+
+  // Undirected edges with the number of faces on each (a face's corner pair that repeats a vertex is
+  // no edge).
+  std::vector<std::uint64_t> half;
+  half.reserve(3 * nf);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a != b) half.push_back(edge_key(a, b));
+    }
+  std::sort(half.begin(), half.end());
+  std::vector<std::uint64_t> boundary;
+  double length_sum = 0;
+  for (std::size_t i = 0; i < half.size();) {
+    std::size_t j = i;
+    while (j < half.size() && half[j] == half[i]) ++j;
+    const std::size_t faces_on_edge = j - i;
+    ++info.edges;
+    if (faces_on_edge == 1) boundary.push_back(half[i]);
+    if (faces_on_edge > 2) ++info.non_manifold_edges;
+    length_sum += (V.row(key_lo(half[i])) - V.row(key_hi(half[i]))).norm();
+    i = j;
+  }
+  info.boundary_edges = static_cast<int>(boundary.size());
+  info.boundary_loops = count_boundary_loops(nv, boundary);
+  info.mean_edge_length = info.edges > 0 ? length_sum / info.edges : 0.0;
+  info.euler_characteristic = referenced - info.edges + nf;
+  info.genus = (2.0 * info.connected_components - info.euler_characteristic - info.boundary_loops) / 2.0;
+
+  // Areas and degenerate faces. "Zero area" is relative to the face's own size, so it does not depend
+  // on the units: twice the area at most 1e-12 times the longest edge squared (a height a trillionth
+  // of the base), or a corner repeated.
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const double twice_area = (b - a).cross(c - a).norm();
+    info.surface_area += 0.5 * twice_area;
+    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    const bool repeated = F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2);
+    if (repeated || twice_area <= 1e-12 * longest2) ++info.degenerate_faces;
+  }
+
+  // Non-manifold vertices: the faces around v form fans, joined where two faces share an edge (v, w).
+  // In v's link (the graph whose edges are the opposite sides (a, b) of its faces) each fan is one
+  // component, so v is non-manifold when its link has more than one. Faces that repeat v are left out.
+  std::vector<int> first(nv + 1, 0);
+  for (int v = 0; v < nv; ++v) first[v + 1] = first[v] + valence[v];
+  std::vector<int> incident_faces(3 * nf);
+  {
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) incident_faces[fill[F(f, k)]++] = f;
+  }
+  std::vector<int> neighbours;
+  std::vector<std::pair<int, int>> link;
+  for (int v = 0; v < nv; ++v) {
+    neighbours.clear();
+    link.clear();
+    for (int i = first[v]; i < first[v + 1]; ++i) {
+      const int f = incident_faces[i];
+      int k = 0;
+      while (F(f, k) != v) ++k;
+      const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
+      if (a == v || b == v || a == b) continue;
+      link.emplace_back(a, b);
+      neighbours.push_back(a);
+      neighbours.push_back(b);
+    }
+    if (link.size() < 2) continue;
+    std::sort(neighbours.begin(), neighbours.end());
+    neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+    auto local = [&](int w) {
+      return static_cast<int>(std::lower_bound(neighbours.begin(), neighbours.end(), w) - neighbours.begin());
+    };
+    DisjointSets fans(static_cast<int>(neighbours.size()));
+    for (const auto& [a, b] : link) fans.unite(local(a), local(b));
+    int count = 0;
+    for (int w = 0; w < static_cast<int>(neighbours.size()) && count < 2; ++w)
+      if (fans.find(w) == w) ++count;
+    if (count > 1) ++info.non_manifold_vertices;
+  }
+
+  if (nv > 0) {
+    const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+    for (int k = 0; k < 3; ++k) {
+      info.bbox_min[k] = lo(k);
+      info.bbox_max[k] = hi(k);
+    }
+  }
+  return info;
+}
+
+nlohmann::json to_json(const MeshInfo& info) {
+  return nlohmann::json{{"vertices", info.vertices},
+                        {"faces", info.faces},
+                        {"edges", info.edges},
+                        {"connected_components", info.connected_components},
+                        {"boundary_loops", info.boundary_loops},
+                        {"boundary_edges", info.boundary_edges},
+                        {"euler_characteristic", info.euler_characteristic},
+                        {"genus", info.genus},
+                        {"non_manifold_edges", info.non_manifold_edges},
+                        {"non_manifold_vertices", info.non_manifold_vertices},
+                        {"degenerate_faces", info.degenerate_faces},
+                        {"unreferenced_vertices", info.unreferenced_vertices},
+                        {"surface_area", info.surface_area},
+                        {"mean_edge_length", info.mean_edge_length},
+                        {"bbox_min", info.bbox_min},
+                        {"bbox_max", info.bbox_max}};
+}
+
+}  // namespace reodesic
