@@ -5,11 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <vector>
 
 #include "reodesic/core/errors.h"
 #include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/geometry/normalize.h"
+#include "reodesic/io/mesh_io.h"
 #include "reodesic/shapes/procedural.h"
 
 namespace reodesic {
@@ -98,6 +101,25 @@ TEST(FarthestPointSampling, OnlyTheSeedComponentAndErrors) {
   const Eigen::VectorXd agd = average_geodesic_distance(u);
   for (int v = 0; v < na; ++v) EXPECT_NEAR(agd[v], u.dist.col(v).mean(), 1e-12);
   for (int v = na; v < 2 * na; ++v) EXPECT_EQ(agd[v], kUnreachable);
+}
+
+TEST(FarthestPointSampling, FirstSamplesAreExtremitiesOfARealBody) {
+  // SCAPE mesh000 (a standing human): the first five samples (the brute-force M = 5 of Section 4.5)
+  // should be the hands, feet and head, i.e. vertices whose AGD is among the highest on the body.
+  const std::filesystem::path path = REODESIC_DATA_DIR "/scape/meshes/mesh000.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const Mesh m = normalize_unit_area(read_mesh(path)).mesh;
+  const GeodesicTable t = farthest_point_sampling(build_edge_graph(m));
+  ASSERT_EQ(t.num_sources(), 50);
+  const Eigen::VectorXd agd = average_geodesic_distance(t);
+  std::vector<double> sorted(agd.data(), agd.data() + agd.size());
+  std::sort(sorted.begin(), sorted.end());
+  const double top_quarter = sorted[sorted.size() * 3 / 4];
+  for (int k = 0; k < 5; ++k) EXPECT_GE(agd[t.sources[k]], top_quarter) << "sample " << k;
+  // And the sampling covers the body: after 50 samples no vertex is far from one.
+  double cover = 0.0;
+  for (int v = 0; v < m.num_vertices(); ++v) cover = std::max(cover, t.dist.col(v).minCoeff());
+  EXPECT_LT(cover, 0.25 * sorted.back());
 }
 
 TEST(AverageGeodesicDistance, LargestAtExtremities) {

@@ -6,12 +6,14 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <random>
 #include <vector>
 
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/normalize.h"
+#include "reodesic/io/mesh_io.h"
 #include "reodesic/shapes/procedural.h"
 #include "reodesic/spectral/laplacian.h"
 
@@ -201,6 +203,30 @@ TEST(LaplacianSpectrum, ErrorsAreNamed) {
   hopeless.max_iterations = 1;
   hopeless.tolerance = 1e-30;
   EXPECT_THROW(laplacian_spectrum(L, A, hopeless), SolverError);
+}
+
+TEST(LaplacianSpectrum, RealScapeMesh) {
+  // A real scan (12.5K vertices, unit area after normalisation): the contract holds off the sphere.
+  const std::filesystem::path path = REODESIC_DATA_DIR "/scape/meshes/mesh000.off";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const Mesh m = normalize_unit_area(read_mesh(path)).mesh;
+  const Eigen::SparseMatrix<double> L = cotan_laplacian(m);
+  const Eigen::VectorXd A = lumped_mass(m);
+  const Spectrum s = laplacian_spectrum(L, A);
+  ASSERT_EQ(s.values.size(), 15);
+  EXPECT_GT(s.values[0], 1.0);  // no zero mode left: lambda_1 of a unit-area body is O(10)
+  for (int i = 1; i < 15; ++i) EXPECT_LE(s.values[i - 1], s.values[i]);
+  EXPECT_LT((s.vectors.transpose() * A.asDiagonal() * s.vectors - Eigen::MatrixXd::Identity(15, 15))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-8);
+  for (int c = 0; c < 15; ++c) {
+    const Eigen::VectorXd r = L * s.vectors.col(c) - s.values[c] * A.cwiseProduct(s.vectors.col(c));
+    EXPECT_LT(r.norm(), 1e-6 * (L * s.vectors.col(c)).norm()) << "pair " << c;
+  }
+  const Eigen::VectorXd f = heat_kernel_signature(s, default_heat_times(s));
+  EXPECT_DOUBLE_EQ(f.maxCoeff(), 1.0);
+  EXPECT_GE(f.minCoeff(), 0.0);
 }
 
 TEST(HeatKernel, MatchesTheSphereAdditionTheorem) {
