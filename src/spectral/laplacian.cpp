@@ -34,8 +34,11 @@ void check_mesh(const Mesh& mesh, const char* what) {
 Eigen::SparseMatrix<double> cotan_laplacian(const Mesh& mesh) {
   check_mesh(mesh, "cotan_laplacian");
   const int n = mesh.num_vertices();
+  // Off-diagonal entries as triplets, the diagonal accumulated on the side: half the triplet buffer,
+  // which matters where fresh memory is slow to touch (the benchmark VM faults at ~20 us a page).
   std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<std::size_t>(mesh.num_faces()) * 12);
+  triplets.reserve(static_cast<std::size_t>(mesh.num_faces()) * 6 + static_cast<std::size_t>(n));
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
 
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const int idx[3] = {mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
@@ -55,10 +58,12 @@ Eigen::SparseMatrix<double> cotan_laplacian(const Mesh& mesh) {
       const double w = 0.5 * cot;
       triplets.emplace_back(j, k, -w);
       triplets.emplace_back(k, j, -w);
-      triplets.emplace_back(j, j, w);
-      triplets.emplace_back(k, k, w);
+      diagonal[j] += w;
+      diagonal[k] += w;
     }
   }
+  for (int i = 0; i < n; ++i)
+    if (diagonal[i] != 0.0) triplets.emplace_back(i, i, diagonal[i]);
   Eigen::SparseMatrix<double> L(n, n);
   // Duplicates are summed: that is how interior, boundary and non-manifold edges all come out right.
   L.setFromTriplets(triplets.begin(), triplets.end());
