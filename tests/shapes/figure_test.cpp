@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
@@ -13,8 +18,10 @@
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/eval/evaluate.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/io/mesh_io.h"
 #include "reodesic/shapes/procedural.h"
 
 namespace reodesic {
@@ -241,6 +248,32 @@ TEST(ArticulatedFigure, RejectsBadOptions) {
   EXPECT_THROW(figure(-1, 0), InvalidInputError);
   EXPECT_THROW(figure(5, 0), InvalidInputError);
   EXPECT_THROW(figure(1, std::nan("")), InvalidInputError);
+}
+
+TEST(DemoCommand, WritesTheFigureDataSet) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("reodesic_demo_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd = std::string(REODESIC_CLI) + " demo --resolution 1 --write " + dir.string() + " > " +
+                          (fs::temp_directory_path() / ("reodesic_demo_out_" + std::to_string(::getpid()))).string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const Mesh rest = read_mesh(dir / "meshes" / "figure_pose0.off");
+  const Mesh bent = read_mesh(dir / "meshes" / "figure_pose1.off");
+  const Mesh tunnel = read_mesh(dir / "meshes" / "figure_tunnel.off");
+  EXPECT_TRUE(rest.F == figure(1, 0.0).F);
+  EXPECT_LT((bent.V - figure(1, 1.0).V).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_EQ(mesh_info(tunnel).genus, 1.0);
+  // Identity truth over every vertex (clean) and over the referenced original vertices (tunnel).
+  const auto truth = read_truth(dir / "truth" / "figure_pose0__figure_pose1.txt");
+  ASSERT_EQ(static_cast<int>(truth.size()), rest.num_vertices());
+  for (const auto& [i, j] : truth) EXPECT_EQ(i, j);
+  const auto tunnel_truth = read_truth(dir / "truth" / "figure_tunnel__figure_pose1.txt");
+  EXPECT_EQ(static_cast<int>(tunnel_truth.size()), rest.num_vertices() - mesh_info(tunnel).unreferenced_vertices);
+  std::ifstream pairs(dir / "pairs.tsv");
+  std::string header;
+  std::getline(pairs, header);
+  EXPECT_EQ(header, "source\ttarget\ttruth");
+  fs::remove_all(dir);
 }
 
 }  // namespace
