@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs the Debian packages reodesic needs (only those missing), then configures and builds the
+# library, the command line (build/reodesic), the tests and the benchmarks into build/.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+# The README's "Dependencies" section says why each is needed. libgmp-dev, libmpfr-dev and
+# libboost-dev come with libcgal-dev anyway; they are listed so that a missing one is named.
+packages=(
+  cmake ninja-build g++
+  libeigen3-dev libspectra-dev
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg -s "$package" 2>/dev/null | grep -q '^Status: install ok installed'; then
+    missing+=("$package")
+  fi
+done
+
+if ((${#missing[@]} > 0)); then
+  echo "setup: installing ${missing[*]}"
+  sudo=()
+  if [[ $(id -u) -ne 0 ]]; then sudo=(sudo); fi
+  "${sudo[@]}" apt-get update
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DREODESIC_STRICT=ON -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
