@@ -63,7 +63,8 @@ struct EvalResult {
 // measured_lines is 0 (to_json then writes null), never NaN.
 //
 // Throws InvalidInputError when the truth is empty, a truth line's source vertex is beyond the map
-// (the map is shorter than the source implied by the truth), a target index (in the map or the truth)
+// (the map is shorter than the source implied by the truth's largest source index; a longer map is
+// accepted, since a partial truth need not name the last source vertices), a target index (in the map or the truth)
 // is out of range for the target mesh, or the target has no edges or zero area. Messages name the
 // file (options.map_name / truth_name) and line.
 EvalResult evaluate_map(const Mesh& target, const std::vector<int>& map,
