@@ -11,10 +11,13 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--heat-times", o.heat.times, "explicit heat times on the unit-area shapes (default: five log-spaced small times)");
   app.add_option("--heat-fraction", o.heat.fraction, "default heat times span this lower fraction of [4ln10/l_E, 4ln10/l_1] (log scale)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--rho", o.sparse.filter.rho, "reodesic-ratio filter threshold, Eq. (11) (paper: 0.95)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--dense-rho", o.dense.filter.rho, "reodesic-ratio threshold of the dense stage (the paper: 0.95, as --rho)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--ratio-slack", o.sparse.filter.ratio_slack_edges, "absolute slack of the ratio filter, in mean edge lengths")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_option("--hks-tolerance", o.sparse.filter.hks_tolerance, "HKS filter: skip when descriptors differ by more (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--refine-rounds", o.refine.rounds, "trim/recover/refine rounds")->capture_default_str()->check(CLI::Range(0, 100));
   app.add_option("--zeta", o.dense.zeta_fraction, "zeta as a fraction of the largest geodesic distance (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  app.add_option("--select-refined", o.select_refined, "best sparse maps refined before the final choice by refined D_iso (1 = paper)")->capture_default_str()->check(CLI::Range(1, 10000));
+  app.add_option("--select-geodesic", o.select_by_geodesic_distortion, "rank sparse maps by plain-geodesic D_iso (false: by reodesic D_iso, the paper's)")->capture_default_str();
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9)");
@@ -22,6 +25,9 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--no-hks-filter", f.no_hks_filter, "ablation: no HKS descriptor filter (Section 4.8)");
   app.add_flag("--no-consistency", f.no_consistency, "ablation: no consistency filter in the dense map (Section 4.8)");
   app.add_flag("--plain-geodesics", f.plain_geodesics, "ablation: plain geodesics and geodesic vectors instead of reodesics and heat vectors");
+  app.add_flag("--dense-heat", f.dense_heat, "dense map by heat vectors to the anchors (L_inf), the paper's Section 4.7");
+  app.add_flag("--dense-geodesic-vectors", f.dense_geodesic, "dense map by unit geodesic vectors to the anchors (L_inf)");
+  app.add_option("--trim-keep", o.dense.trim_keep, "share of anchors kept in the trimmed mean of the dense distances")->capture_default_str()->check(CLI::Range(0.01, 1.0));
   app.add_flag("--complete", f.complete, "match every source vertex (no -1 in the map)");
   app.add_option("--threads", f.threads, "worker threads (0 = all cores); the map does not depend on it")->capture_default_str()->check(CLI::Range(0, 1024));
 }
@@ -31,11 +37,17 @@ void apply_flags(MatchOptions& o, const MatchFlags& f) {
   o.symmetry.enabled = !f.no_flip;
   o.sparse.filter.reodesic_filter = !f.no_reodesic_filter;
   o.sparse.filter.hks_filter = !f.no_hks_filter;
-  o.dense.filter = o.sparse.filter;  // the same skips in the dense stage (Section 4.8)
+  // The same skips in the dense stage (Section 4.8), with its own ratio band.
+  o.dense.filter.reodesic_filter = o.sparse.filter.reodesic_filter;
+  o.dense.filter.hks_filter = o.sparse.filter.hks_filter;
+  o.dense.filter.hks_tolerance = o.sparse.filter.hks_tolerance;
+  o.dense.filter.ratio_slack_edges = o.sparse.filter.ratio_slack_edges;
   o.dense.consistency_filter = !f.no_consistency;
   o.refine.zeta_fraction = o.dense.zeta_fraction;
   o.reodesics = !f.plain_geodesics;
   o.dense.complete = f.complete;
+  if (f.dense_geodesic) o.dense.descriptor = DenseDescriptor::GeodesicVector;
+  if (f.dense_heat) o.dense.descriptor = DenseDescriptor::Heat;
 }
 
 }  // namespace reodesic::cli

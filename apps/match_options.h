@@ -9,7 +9,7 @@ namespace reodesic::cli {
 
 struct MatchFlags {
   bool no_refine = false, no_flip = false, no_reodesic_filter = false, no_hks_filter = false;
-  bool no_consistency = false, plain_geodesics = false, complete = false;
+  bool no_consistency = false, plain_geodesics = false, complete = false, dense_geodesic = false, dense_heat = false;
   int threads = 0;
 };
 

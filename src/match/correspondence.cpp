@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 namespace reodesic {
 
 DistancePair compared_distances(const ShapeData& S, const ShapeData& T, const SparseMap& robust,
@@ -51,6 +53,40 @@ Distortion isometric_distortion(const ShapeData& S, const ShapeData& T, const Sp
   }
   out.total /= static_cast<double>(n);
   return out;
+}
+
+double orientation_agreement(const ShapeData& S, const ShapeData& T, const SparseMap& map) {
+  constexpr std::size_t kNeighbours = 6;
+  const std::size_t n = map.size();
+  if (n < 4) return 0.5;
+  // Signed sine of the corner angle at c of the triangle (c, a, b) about the normal at c.
+  auto winding = [](const ShapeData& X, int c, int a, int b) {
+    const Eigen::Vector3d o = X.mesh.V.row(c).transpose();
+    const Eigen::Vector3d u = X.mesh.V.row(a).transpose() - o, v = X.mesh.V.row(b).transpose() - o;
+    const Eigen::Vector3d nc = X.normals.row(c).transpose();
+    const double scale = nc.norm() * u.norm() * v.norm();
+    return scale > 0 ? nc.dot(u.cross(v)) / scale : 0.0;
+  };
+  double agree = 0, total = 0;
+  std::vector<std::pair<double, std::size_t>> near(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* gs = S.row(map[i].source);
+    for (std::size_t k = 0; k < n; ++k) near[k] = {k == i ? std::numeric_limits<double>::infinity() : gs[map[k].source], k};
+    const std::size_t K = std::min(kNeighbours, n - 1);
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(K), near.end());
+    // Every corner at match i of a triangle with two of its nearest matches, weighted by how far from
+    // degenerate the triangle is on both shapes.
+    for (std::size_t a = 0; a < K; ++a)
+      for (std::size_t b = a + 1; b < K; ++b) {
+        const std::size_t p = near[a].second, q = near[b].second;
+        const double ws = winding(S, map[i].source, map[p].source, map[q].source);
+        const double wt = winding(T, map[i].target, map[p].target, map[q].target);
+        const double w = std::min(std::abs(ws), std::abs(wt));
+        total += w;
+        if (ws * wt > 0) agree += w;
+      }
+  }
+  return total > 0 ? agree / total : 0.5;
 }
 
 SparseMap farthest_matches(const ShapeData& S, const SparseMap& map, int count) {

@@ -17,7 +17,7 @@ using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 
 // Heat vectors of every vertex towards the anchors (Eq. 9 with phi'_robust in place of the triplet,
 // Section 4.7), or geodesic vectors; each row scaled to unit length.
-RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat) {
+RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat, bool normalise) {
   const int V = shape.num_vertices();
   const int A = static_cast<int>(anchors.size());
   const int nt = heat ? static_cast<int>(shape.heat_times.size()) : 1;
@@ -33,10 +33,11 @@ RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& ancho
       for (int v = 0; v < V; ++v) H(v, a) = static_cast<float>(std::isfinite(g[v]) ? g[v] : 0.0);
     }
   }
-  for (int v = 0; v < V; ++v) {
-    const float n = H.row(v).norm();
-    if (n > 0) H.row(v) /= n;
-  }
+  if (normalise)
+    for (int v = 0; v < V; ++v) {
+      const float n = H.row(v).norm();
+      if (n > 0) H.row(v) /= n;
+    }
   return H;
 }
 
@@ -47,6 +48,19 @@ float linf(const float* a, const float* b, int D, float bound) {
     if (m >= bound) return m;
   }
   return m;
+}
+
+// Trimmed mean absolute difference: the mean of the smallest `keep` share of |a_d - b_d|, so that a
+// few wrong anchors (whose distances disagree everywhere) do not pull the match.
+float trimmed_l1(const float* a, const float* b, int D, float keep) {
+  thread_local std::vector<float> diff;
+  diff.resize(static_cast<std::size_t>(D));
+  for (int d = 0; d < D; ++d) diff[static_cast<std::size_t>(d)] = std::abs(a[d] - b[d]);
+  const int k = std::max(1, static_cast<int>(keep * static_cast<float>(D)));
+  if (k < D) std::nth_element(diff.begin(), diff.begin() + k, diff.end());
+  float m = 0;
+  for (int d = 0; d < k; ++d) m += diff[static_cast<std::size_t>(d)];
+  return m / static_cast<float>(k);
 }
 
 // The reodesic-ratio filter of Eq. (11) in index form: a vertex's geodesic distances to the three
@@ -101,8 +115,14 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     anchor_s.push_back(m.source);
     anchor_t.push_back(m.target);
   }
-  const RowMatrixXf HS = anchor_vectors(S, anchor_s, options.heat_vectors);
-  const RowMatrixXf HT = anchor_vectors(T, anchor_t, options.heat_vectors);
+  const bool raw = options.descriptor == DenseDescriptor::AnchorDistances;
+  const bool heat = options.heat_vectors && options.descriptor == DenseDescriptor::Heat;
+  const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
+  const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
+  const float keep = static_cast<float>(options.trim_keep);
+  auto dissimilarity = [raw, keep](const float* a, const float* b, int D, float bound) {
+    return raw ? trimmed_l1(a, b, D, keep) : linf(a, b, D, bound);
+  };
   const int D = static_cast<int>(HS.cols());
 
   const std::array<int, 3> ta{triplet[0].source, triplet[1].source, triplet[2].source};
@@ -124,7 +144,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
         index_s.candidates(index_t.coords(w), rho, slack_or_all, [&](int v) { return hks_ok(v, w); }, cand);
         float best = std::numeric_limits<float>::infinity();
         for (int v : cand) {
-          const float d = linf(HT.row(w).data(), HS.row(v).data(), D, best);
+          const float d = dissimilarity(HT.row(w).data(), HS.row(v).data(), D, best);
           if (d < best) {
             best = d;
             back[static_cast<std::size_t>(w)] = v;
@@ -149,7 +169,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
       ranked.clear();
       for (int w : cand)
-        ranked.push_back({linf(HS.row(v).data(), HT.row(w).data(), D, std::numeric_limits<float>::infinity()), w});
+        ranked.push_back({dissimilarity(HS.row(v).data(), HT.row(w).data(), D, std::numeric_limits<float>::infinity()), w});
       std::sort(ranked.begin(), ranked.end());
       if (ranked.empty()) {
         reason[static_cast<std::size_t>(v)] = 1;
@@ -180,7 +200,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       float best = std::numeric_limits<float>::infinity();
       int arg = 0;
       for (int w = 0; w < VT; ++w) {
-        const float d = linf(HS.row(v).data(), HT.row(w).data(), D, best);
+        const float d = dissimilarity(HS.row(v).data(), HT.row(w).data(), D, best);
         if (d < best) {
           best = d;
           arg = w;

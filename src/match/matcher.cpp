@@ -106,24 +106,56 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
     results[j] = sparse_map_from_triplet(*S, *T, PS, PT, jobs[j].triplet, o.sparse);
   });
-  int best = -1;
-  for (int pass = 0; pass < 2 && best < 0; ++pass)  // second pass: if no map is large enough, take any
-    for (std::size_t j = 0; j < results.size(); ++j) {
-      const bool large = static_cast<int>(results[j].map.size()) >= std::min(o.min_sparse_matches, S->num_samples());
-      if ((pass == 0 && !large) || results[j].map.size() < 3) continue;
-      if (best < 0 || results[j].distortion < results[static_cast<std::size_t>(best)].distortion) best = static_cast<int>(j);
+  // Rank by D_iso (Section 4.6.1); maps too small to mean anything go last.
+  const std::size_t min_size = static_cast<std::size_t>(std::min(o.min_sparse_matches, S->num_samples()));
+  std::vector<std::size_t> order;
+  for (std::size_t j = 0; j < results.size(); ++j)
+    if (results[j].map.size() >= 3) order.push_back(j);
+  if (order.empty()) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const bool la = results[a].map.size() >= min_size, lb = results[b].map.size() >= min_size;
+    if (la != lb) return la;
+    if (o.select_by_geodesic_distortion) return results[a].geodesic_distortion < results[b].geodesic_distortion;
+    return results[a].distortion < results[b].distortion;
+  });
+  for (const Job& job : jobs) r.sparse_candidate_init.push_back(job.candidate);
+  r.times.sparse = since(t0);
+
+  // Stage 4: trim, recover, refine (Section 4.6.2). At the sparse resolution D_iso is dominated by the
+  // sampling offset between the two shapes' samples (up to half a sampling radius per match), which
+  // hides the difference between a right and a wrong triplet; after refinement the right map's
+  // targets sit within a few edges of their images and its distortion drops, a wrong map's does not.
+  // So the `select_refined` best maps are each refined and the lowest refined D_iso wins (the paper
+  // refines only its D_iso winner; select_refined = 1 is that).
+  t0 = Clock::now();
+  std::vector<std::size_t> finalists;
+  for (std::size_t j : order) {
+    if (static_cast<int>(finalists.size()) >= std::max(1, o.select_refined)) break;
+    bool repeat = false;  // identical maps from different initialisations are refined once
+    for (std::size_t f : finalists) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+    if (!repeat) finalists.push_back(j);
+  }
+  std::size_t best = finalists.front();
+  double best_score = std::numeric_limits<double>::infinity();
+  for (std::size_t f : finalists) {
+    RefineResult refined_f = trim_recover_refine(*S, *T, results[f], o.refine);
+    const double score = isometric_distortion(*S, *T, refined_f.map, results[f].triplet, kind).total;
+    results[f].refined_distortion = score;
+    results[f].refined_orientation = orientation_agreement(*S, *T, refined_f.map);
+    if (score < best_score) {
+      best_score = score;
+      best = f;
+      r.refined = std::move(refined_f);
     }
-  if (best < 0) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
-  r.sparse = results[static_cast<std::size_t>(best)];
-  r.winner_candidate = jobs[static_cast<std::size_t>(best)].candidate;
+  }
+  r.sparse = results[best];
+  r.winner_candidate = jobs[best].candidate;
+  r.sparse_candidates = std::move(results);
   r.times.sparse = since(t0);
   say(fmt::format("sparse map: {} triplets, winner from {} with {} matches, D_iso {:.3g} ({:.2f} s)", jobs.size(),
                   r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)], r.sparse.map.size(),
                   r.sparse.distortion, r.times.sparse));
 
-  // Stage 4: trim, recover, refine (Section 4.6.2).
-  t0 = Clock::now();
-  r.refined = trim_recover_refine(*S, *T, r.sparse, o.refine);
   const Distortion refined = isometric_distortion(*S, *T, r.refined.map, r.sparse.triplet, kind);
   r.refined_distortion = refined.total;
   r.times.refine = since(t0);
@@ -142,7 +174,23 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   std::vector<int> anchor_targets;
   for (const VertexMatch& m : r.anchors) anchor_targets.push_back(m.target);
   T->ensure_rows(anchor_targets);
-  r.dense = dense_map(*S, *T, r.anchors, r.sparse.triplet, o.dense);
+  // The winner triplet's targets are samples, up to half a sampling radius from the true images of
+  // its source samples; the 5 % ratio band of the dense filter (Eq. 11) is far thinner than that, so
+  // the unrefined triplet would filter out the right candidates of every vertex it is off for. The
+  // triplet is refined like every other match first (against the final robust map). Not in the paper.
+  r.dense_triplet = r.sparse.triplet;
+  if (o.refine.enabled && o.refine_dense_triplet) {
+    for (VertexMatch& m : r.dense_triplet) {
+      SparseMap others;
+      for (const VertexMatch& x : r.refined.robust)
+        if (x.source != m.source) others.push_back(x);
+      m = refine_match(*S, *T, others, m, o.refine.patch_radius * T->sampling_radius);
+    }
+    std::vector<int> triplet_targets;
+    for (const VertexMatch& m : r.dense_triplet) triplet_targets.push_back(m.target);
+    T->ensure_rows(triplet_targets);
+  }
+  r.dense = dense_map(*S, *T, r.anchors, r.dense_triplet, o.dense);
   r.map = r.dense.map;
   r.times.dense = since(t0);
   r.times.total = since(start);
@@ -192,12 +240,24 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                  {"votes", votes},
                  {"D_iso", r.sparse.distortion},
                  {"triplet", pairs_json(r.sparse.triplet)}};
+  nlohmann::json candidates = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.sparse_candidates.size(); ++k)
+    candidates.push_back({{"initialisation", r.sparse_candidate_init[k]},
+                          {"triplet", pairs_json(r.sparse_candidates[k].triplet)},
+                          {"pairs", pairs_json(r.sparse_candidates[k].map)},
+                          {"D_iso", r.sparse_candidates[k].distortion},
+                          {"D_iso_refined", r.sparse_candidates[k].refined_distortion},
+                          {"orientation_refined", r.sparse_candidates[k].refined_orientation},
+                          {"D_iso_geodesic", r.sparse_candidates[k].geodesic_distortion},
+                          {"orientation", r.sparse_candidates[k].orientation}});
+  j["sparse_candidates"] = candidates;
   j["refined"] = {{"pairs", pairs_json(r.refined.map)},
                   {"D_iso", r.refined_distortion},
                   {"trimmed", r.refined.trimmed},
                   {"recovered", r.refined.recovered},
                   {"confident", r.refined.confident}};
   j["robust"] = {{"pairs", pairs_json(r.refined.robust)}};
+  j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};
   j["dense"] = {{"source_vertices", r.source_vertices},
                 {"target_vertices", r.target_vertices},

@@ -78,6 +78,12 @@ int best_by_anchor_distances(const ShapeData& S, const ShapeData& T, const Spars
   return best;
 }
 
+VertexMatch refine_match(const ShapeData& S, const ShapeData& T, const SparseMap& robust, const VertexMatch& m,
+                         double radius) {
+  const int w = best_by_anchor_distances(S, T, robust, m.source, geodesic_ball(T.graph, m.target, radius));
+  return {m.source, w < 0 ? m.target : w, m.vote};
+}
+
 RefineResult trim_recover_refine(const ShapeData& S, ShapeData& T, const SparseResult& sparse,
                                  const RefineOptions& options) {
   RefineResult out;
@@ -112,19 +118,24 @@ RefineResult trim_recover_refine(const ShapeData& S, ShapeData& T, const SparseR
   // Refine: move each target within its patch to the Eq. (10) optimum; repeat with a richer robust map.
   const double radius = options.patch_radius * T.sampling_radius;
   const double confident_move = options.confident_edges * T.mean_edge;
+  SparseMap current_triplet = triplet;
   for (int round = 0; round < options.rounds; ++round) {
-    SparseMap robust = triplet;
+    // The triplet's own matches are refined like the others (its targets are samples, up to half a
+    // sampling radius off), and later rounds use their refined positions. Not in the paper, which
+    // keeps phi*_brute3 fixed; measured on SCAPE (see NOTES.md).
+    if (round > 0 && options.refine_triplet)
+      for (VertexMatch& t : current_triplet)
+        for (const VertexMatch& m : out.map)
+          if (m.source == t.source) t.target = m.target;
+    SparseMap robust = current_triplet;
     if (round > 0) append_unique(robust, farthest_matches(S, out.map, options.farthest_matches));
     T.ensure_rows(targets_of(robust));
     T.ensure_rows(targets_of(out.map));  // g(t_j, w*) for the displacement test
     std::vector<VertexMatch> moved(out.map.size());
     std::vector<char> confident(out.map.size(), 0);
     tbb::parallel_for(std::size_t{0}, out.map.size(), [&](std::size_t k) {
-      const VertexMatch& m = out.map[k];
-      const std::vector<int> patch = geodesic_ball(T.graph, m.target, radius);
-      const int w = best_by_anchor_distances(S, T, robust, m.source, patch);
-      moved[k] = {m.source, w < 0 ? m.target : w, m.vote};
-      confident[k] = w >= 0 && T.g(m.target, w) < confident_move;
+      moved[k] = refine_match(S, T, robust, out.map[k], radius);
+      confident[k] = T.g(out.map[k].target, moved[k].target) < confident_move;
     });
     out.map = moved;
     SparseMap sure;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include <tbb/parallel_for.h>
 
 #include "reodesic/core/errors.h"
@@ -17,12 +19,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Lowest-index vertex of the largest connected component of the edge graph (isolated, i.e.
-// unreferenced, vertices are components of size one and never win).
-int seed_in_largest_component(const EdgeGraph& graph) {
+// The seed of farthest-point sampling (the paper's "arbitrary initial vertex", Section 4.5): the vertex
+// of the largest connected component farthest (in space) from that component's vertex centroid. Unlike
+// "vertex 0" this does not depend on the vertex order, so re-ordering a mesh's vertices re-orders the
+// map and nothing else. Unreferenced vertices are components of size one and never win.
+int seed_vertex(const Mesh& mesh, const EdgeGraph& graph) {
   const int n = graph.num_vertices();
   std::vector<int> label(static_cast<std::size_t>(n), -1);
-  int best_seed = 0, best_size = 0;
+  int best_label = 0, best_size = 0;
   std::vector<int> stack;
   for (int v = 0; v < n; ++v) {
     if (label[static_cast<std::size_t>(v)] >= 0) continue;
@@ -43,11 +47,27 @@ int seed_in_largest_component(const EdgeGraph& graph) {
     }
     if (size > best_size) {
       best_size = size;
-      best_seed = v;
+      best_label = v;
     }
   }
-  return best_seed;
+  Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+  for (int v = 0; v < n; ++v)
+    if (label[static_cast<std::size_t>(v)] == best_label) centroid += mesh.V.row(v);
+  centroid /= best_size;
+  int seed = best_label;
+  double far = -1;
+  for (int v = 0; v < n; ++v)
+    if (label[static_cast<std::size_t>(v)] == best_label) {
+      const double d = (mesh.V.row(v) - centroid).squaredNorm();
+      if (d > far) {
+        far = d;
+        seed = v;
+      }
+    }
+  return seed;
 }
+
+constexpr int kNormalSmoothingRounds = 40;
 
 }  // namespace
 
@@ -60,6 +80,24 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   mean_edge = graph.mean_edge_length();
   const Eigen::SparseMatrix<double> L = cotan_laplacian(mesh);
   mass = lumped_mass(mesh);
+  normals = Eigen::MatrixXd::Zero(mesh.num_vertices(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();  // twice the area, along the normal
+    for (int k = 0; k < 3; ++k) normals.row(mesh.F(f, k)) += n;
+  }
+  // Smooth the normal field by repeated neighbour averaging (about sqrt(rounds) edges of reach), so
+  // that the orientation test does not hinge on the normal at one vertex of a fingertip.
+  for (int round = 0; round < kNormalSmoothingRounds; ++round) {
+    Eigen::MatrixXd next = normals;
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e)
+        next.row(v) += normals.row(graph.neighbors[static_cast<std::size_t>(e)]);
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const double n = next.row(v).norm();
+      normals.row(v) = n > 0 ? Eigen::RowVector3d(next.row(v) / n) : Eigen::RowVector3d::Zero();
+    }
+  }
   times.laplacian = seconds_since(start);
 
   start = std::chrono::steady_clock::now();
@@ -69,7 +107,7 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   start = std::chrono::steady_clock::now();
   SamplingOptions sampling;
   sampling.num_samples = options.num_samples;
-  sampling.seed_vertex = seed_in_largest_component(graph);
+  sampling.seed_vertex = seed_vertex(mesh, graph);
   samples = farthest_point_sampling(graph, sampling);
   sample_row_.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
   for (int r = 0; r < samples.num_sources(); ++r) sample_row_[static_cast<std::size_t>(sample_vertex(r))] = r;

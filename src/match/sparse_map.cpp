@@ -191,6 +191,8 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
       result.map.push_back({S.sample_vertex(i), T.sample_vertex(j), votes[static_cast<std::size_t>(i) * N + j]});
   }
   result.distortion = isometric_distortion(S, T, result.map, triplet, options.distance).total;
+  result.geodesic_distortion = isometric_distortion(S, T, result.map, triplet, DistanceKind::Geodesic).total;
+  result.orientation = orientation_agreement(S, T, result.map);
   return result;
 }
 

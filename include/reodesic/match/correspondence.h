@@ -45,6 +45,14 @@ struct Distortion {
 Distortion isometric_distortion(const ShapeData& S, const ShapeData& T, const SparseMap& map,
                                 const SparseMap& robust, DistanceKind kind);
 
+// Orientation agreement of a map (not in the paper): for each match (s, t), the two other matches
+// nearest to s, (p, q), span a small geodesic triangle whose winding about the surface normal at s,
+// sign(n_s . ((p - s) x (q - s))), a correct map keeps at t and a left-right reflection reverses. Small
+// triangles are nearly rigid under articulation, so the share of matches whose winding agrees is
+// close to 1 for a correct map and close to 0 for a symmetric flip, which D_iso cannot tell apart on
+// an intrinsically symmetric shape (Section 6). Needs consistently oriented faces on both meshes.
+double orientation_agreement(const ShapeData& S, const ShapeData& T, const SparseMap& map);
+
 // The first `count` matches of `map` in farthest-point order of their source vertices (source sample
 // rows ascending), the "10 farthest matches" of Sections 4.6.2 and 4.7.
 SparseMap farthest_matches(const ShapeData& S, const SparseMap& map, int count);

@@ -10,9 +10,22 @@
 
 namespace reodesic {
 
+// What a vertex is compared by in the dense stage.
+enum class DenseDescriptor {
+  Heat,             // heat vectors towards the anchors, unit length, L_inf (Section 4.7, the paper's)
+  GeodesicVector,   // geodesic distances to the anchors, unit length, L_inf (Table 2 "Pure geo.")
+  AnchorDistances,  // raw geodesic distances to the anchors, mean absolute difference (Eq. 10's idea)
+};
+
 struct DenseOptions {
-  FilterOptions filter;             // the same skips as in the sparse stage (Section 4.8)
+  // The same skips as in the sparse stage (Section 4.8), but a looser ratio band: 0.8 instead of 0.95,
+  // because the winner triplet's targets are samples up to half a sampling radius off their true
+  // images (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8; NOTES.md).
+  FilterOptions filter{.rho = 0.8};
   bool heat_vectors = true;         // false: geodesic vectors (Table 2 "Pure geo.")
+  // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
+  DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
+  double trim_keep = 1.0;           // AnchorDistances: mean over the closest share of the anchors (1 = all)
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape
   bool complete = false;            // match every vertex (for benchmarks that need full maps)

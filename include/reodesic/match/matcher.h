@@ -35,7 +35,15 @@ struct MatchOptions {
   bool reodesics = true;          // false: plain geodesics everywhere (Table 2 "Pure geo.")
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
   // can have a tiny mean distortion by chance. Not in the paper.
-  int min_sparse_matches = 10;
+  int min_sparse_matches = 25;
+  // The best sparse maps by D_iso that are refined before the final choice, by refined D_iso (1 = the
+  // paper: refine the D_iso winner only). Not in the paper; see the matcher's stage 4.
+  int select_refined = 6;
+  // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
+  // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
+  bool select_by_geodesic_distortion = true;
+  // Refine the winner triplet's targets before the dense filters use it (see the matcher's stage 5).
+  bool refine_dense_triplet = true;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
 };
 
@@ -48,9 +56,12 @@ struct MatchResult {
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int winner_candidate = -1;            // which initialisation produced the sparse map
+  std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order
+  std::vector<int> sparse_candidate_init;       // the initialisation of each candidate
   SparseResult sparse;                  // phi*_sparse before trim/recover/refine, with its triplet
   RefineResult refined;                 // after trim/recover/refine, with the final phi_robust
   double refined_distortion = 0;        // D_iso of the refined map (through the winner triplet)
+  SparseMap dense_triplet;              // the winner triplet as used by the dense filters (refined)
   SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept)
   DenseResult dense;
   std::vector<double> heat_times;

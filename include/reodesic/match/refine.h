@@ -14,6 +14,7 @@ struct RefineOptions {
   double patch_radius = 1.5;      // refinement patch: geodesic ball of this many target sampling radii
   double confident_edges = 3.0;   // a match moving less than 3 mean edge lengths is confident
   int farthest_matches = 10;      // robust map of later rounds: the triplet + 10 farthest matches
+  bool refine_triplet = true;     // later rounds use the triplet's refined targets (not in the paper)
 };
 
 struct RefineResult {
@@ -25,6 +26,11 @@ struct RefineResult {
 // Eq. (10): the vertex w among `candidates` minimising ||g(s, {a_k}) - g(w, {b_k})||_2 over `robust`.
 int best_by_anchor_distances(const ShapeData& S, const ShapeData& T, const SparseMap& robust, int s,
                              const std::vector<int>& candidates);
+
+// One refinement move: the target of `m` goes to the Eq. (10) optimum within the geodesic ball of
+// `radius` around it.
+VertexMatch refine_match(const ShapeData& S, const ShapeData& T, const SparseMap& robust, const VertexMatch& m,
+                         double radius);
 
 // Needs distance rows on T for the targets it visits, so T is not const (ShapeData::ensure_rows).
 RefineResult trim_recover_refine(const ShapeData& S, ShapeData& T, const SparseResult& sparse,

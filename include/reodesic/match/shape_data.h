@@ -61,6 +61,7 @@ class ShapeData {
   EdgeGraph graph;
   double mean_edge = 0;       // mean edge length (unit-area units)
   Eigen::VectorXd mass;       // lumped masses
+  Eigen::MatrixXd normals;    // #V by 3 unit vertex normals from the face winding, smoothed over ~6 edges
   Spectrum spectrum;
   std::vector<double> heat_times;
   Eigen::VectorXd hks;        // f of Section 4.8: HKS averaged over the heat times, divided by its max

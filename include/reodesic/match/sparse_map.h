@@ -51,6 +51,10 @@ struct SparseResult {
   SparseMap map;        // sample pairs with their votes; one-to-one
   double distortion = 0;  // D_iso (Eq. 7) with reodesics through `triplet`
   SparseMap triplet;    // phi_brute3 that produced it
+  double geodesic_distortion = 0;  // D_iso with plain geodesics (diagnostic)
+  double orientation = 0;          // orientation_agreement of the map
+  double refined_orientation = -1;  // orientation_agreement after refinement (matcher)
+  double refined_distortion = -1;  // D_iso after trim/recover/refine, if it was refined (matcher)
 };
 
 // Eq. (11) and the HKS filter for a sample match (s_i, t_j) against a triplet (used also in 4.7).

@@ -1,0 +1,155 @@
+// The matcher on cases with a known answer, and one real pair end to end.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "reodesic/core/errors.h"
+#include "reodesic/core/parallel.h"
+#include "reodesic/eval/evaluate.h"
+#include "reodesic/io/mesh_io.h"
+#include "reodesic/match/matcher.h"
+#include "test_shapes.h"
+
+namespace reodesic {
+namespace {
+
+// Geodesic error of a map whose truth is the identity, in mean edge lengths (D_grd).
+double identity_error(const Mesh& target, const std::vector<int>& map) {
+  std::vector<std::pair<int, int>> truth;
+  for (int v = 0; v < target.num_vertices(); ++v) truth.push_back({v, v});
+  return evaluate_map(target, map, truth).d_grd;
+}
+
+TEST(Distortion, IdentityHasZeroDistortion) {
+  const Mesh m = test::spiky_sphere(3);
+  ShapeData S(m, {}), T(m, {});
+  SparseMap identity;
+  for (int r = 0; r < S.num_samples(); ++r) identity.push_back({S.sample_vertex(r), T.sample_vertex(r), 0});
+  const SparseMap triplet(identity.begin(), identity.begin() + 3);
+  for (DistanceKind kind : {DistanceKind::Reodesic, DistanceKind::Geodesic}) {
+    const Distortion d = isometric_distortion(S, T, identity, triplet, kind);
+    EXPECT_NEAR(d.total, 0.0, 1e-20);
+  }
+  // A wrong map is not isometric.
+  SparseMap swapped = identity;
+  std::swap(swapped[0].target, swapped[1].target);
+  EXPECT_GT(isometric_distortion(S, T, swapped, triplet, DistanceKind::Reodesic).total, 1e-4);
+}
+
+TEST(Reodesic, OnTheFlyPicksTheMostConsistentThroughVertex) {
+  const Mesh m = test::spiky_sphere(3);
+  ShapeData S(m, {}), T(m, {});
+  SparseMap robust;
+  for (int r = 0; r < 3; ++r) robust.push_back({S.sample_vertex(r), T.sample_vertex(r), 0});
+  // Same shape, same vertices: the two sums are equal for every through-vertex (Eq. 3 gap 0), and the
+  // distance is at least the geodesic (it is a path through a_k).
+  const int a = S.sample_vertex(7), b = S.sample_vertex(11);
+  const DistancePair d = compared_distances(S, T, robust, a, b, a, b, DistanceKind::Reodesic);
+  EXPECT_DOUBLE_EQ(d.source, d.target);
+  EXPECT_GE(d.source + 1e-12, S.g(a, b));
+}
+
+TEST(BruteForce, FindsThePlantedPermutation) {
+  // The target is the source with its vertices shuffled: the best brute-force map must send every
+  // source extremity to (within a few edges of) the same body point on the target.
+  const Mesh m = test::spiky_sphere(4);
+  const std::vector<int> perm = test::random_permutation(m.num_vertices(), 7);
+  const Mesh shuffled = test::permuted(m, perm);
+  ShapeData S(m, {}), T(shuffled, {});
+  const std::vector<ScoredMap> maps = brute_force_maps(S, T, {});
+  ASSERT_FALSE(maps.empty());
+  for (const VertexMatch& x : maps.front().map) {
+    const int true_target_vertex = perm[static_cast<std::size_t>(x.target)];  // in source numbering
+    EXPECT_LT(S.g(x.source, true_target_vertex) / S.mean_edge, 1.5) << "extremity " << x.source;
+  }
+  for (std::size_t k = 1; k < maps.size(); ++k) EXPECT_LE(maps[k - 1].distortion, maps[k].distortion);
+}
+
+TEST(Matcher, RigidlyMovedCopyComesBackNearlyExact) {
+  const Mesh m = test::spiky_sphere(4);
+  const Mesh moved = test::rigidly_moved(m, 2.5);
+  const MatchResult r = match(m, moved, {});
+  ASSERT_EQ(r.map.size(), static_cast<std::size_t>(m.num_vertices()));
+  EXPECT_LT(static_cast<double>(r.dense.unmatched) / m.num_vertices(), 0.02);
+  EXPECT_LT(identity_error(moved, r.map), 0.5);
+  // The sparse map matches samples to their own copies.
+  int exact = 0;
+  for (const VertexMatch& x : r.sparse.map) exact += x.source == x.target;
+  EXPECT_GE(exact, static_cast<int>(r.sparse.map.size()) - 2);
+}
+
+TEST(Matcher, ReorderingTheTargetPermutesTheMap) {
+  const Mesh m = test::spiky_sphere(4);
+  const Mesh target = test::rigidly_moved(m);
+  const std::vector<int> perm = test::random_permutation(m.num_vertices(), 11);
+  const Mesh shuffled = test::permuted(target, perm);
+  MatchOptions options;
+  options.dense.complete = true;
+  const MatchResult a = match(m, target, options);
+  const MatchResult b = match(m, shuffled, options);
+  int same = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) same += perm[static_cast<std::size_t>(b.map[static_cast<std::size_t>(v)])] == a.map[static_cast<std::size_t>(v)];
+  // Only floating-point near-ties (eigenvectors of a permuted matrix) may differ.
+  EXPECT_GE(same, static_cast<int>(0.99 * m.num_vertices()));
+}
+
+TEST(Matcher, SameMapForAnyThreadCount) {
+  const Mesh m = test::spiky_sphere(3);
+  const Mesh moved = test::rigidly_moved(m);
+  std::vector<int> one, two;
+  {
+    ThreadLimit limit(1);
+    one = match(m, moved, {}).map;
+  }
+  {
+    ThreadLimit limit(2);
+    two = match(m, moved, {}).map;
+  }
+  EXPECT_EQ(one, two);
+}
+
+TEST(Matcher, CompleteMatchesEveryVertex) {
+  const Mesh m = test::spiky_sphere(3);
+  MatchOptions options;
+  options.dense.complete = true;
+  const MatchResult r = match(m, test::rigidly_moved(m), options);
+  for (int t : r.map) EXPECT_GE(t, 0);
+}
+
+TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
+  const Mesh tiny = icosphere(0);  // 12 vertices < N = 50
+  EXPECT_THROW(match(tiny, tiny, {}), InvalidInputError);
+}
+
+TEST(Matcher, RealScapePairWithinBound) {
+  const std::filesystem::path dir = std::filesystem::path(REODESIC_DATA_DIR) / "scape";
+  if (!std::filesystem::exists(dir / "pairs.tsv")) GTEST_SKIP() << "no ../shared/data/scape";
+  const Mesh source = read_mesh(dir / "meshes/mesh000.off");
+  const Mesh target = read_mesh(dir / "meshes/mesh001.off");
+  const auto truth = read_truth(dir / "truth/mesh000__mesh001.txt");
+  const MatchResult r = match(source, target, {});
+  const EvalResult e = evaluate_map(target, r.map, truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 3.0);  // the paper's SCAPE mean is 1.13; this pair is an easy one
+}
+
+}  // namespace
+}  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(Orientation, IdentityAgreesAndMirrorDisagrees) {
+  const Mesh m = test::spiky_sphere(3);
+  Mesh mirror = m;
+  mirror.V.col(0) *= -1;                    // a reflection ...
+  mirror.F.col(1).swap(mirror.F.col(2));    // ... with the faces re-wound to keep normals outward
+  ShapeData S(m, {}), T(m, {}), R(mirror, {});
+  SparseMap identity;
+  for (int r = 0; r < S.num_samples(); ++r) identity.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  EXPECT_GT(orientation_agreement(S, T, identity), 0.99);
+  EXPECT_LT(orientation_agreement(S, R, identity), 0.01);
+}
+
+}  // namespace
+}  // namespace reodesic
