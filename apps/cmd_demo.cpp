@@ -15,7 +15,9 @@
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
 #include "reodesic/io/atomic_file.h"
+#include "reodesic/eval/evaluate.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/match/matcher.h"
 #include "reodesic/shapes/procedural.h"
 
 namespace reodesic::cli {
@@ -102,14 +104,24 @@ void run_demo(const DemoArgs& args) {
     fmt::print("wrote {}/{{meshes,truth}}/ and pairs.tsv\n", args.write_dir);
   }
 
-  // ---- MATCHER HOOK ------------------------------------------------------------------------------
-  // The lead wires the matcher here (reodesic::match, include/reodesic/match/matcher.h). For each pair:
-  //   const MatchResult m = match(p.source->mesh, p.target->mesh);
-  //   const EvalResult e = evaluate_map(p.target->mesh, m.map, p.truth);   // eval/evaluate.h
-  // print D_grd and the unmatched share, and with --write store the map with write_map() beside the
-  // truth (maps/<source>__<target>.txt).
-  // ------------------------------------------------------------------------------------------------
-  fmt::print("match: not run by the demo yet (the matcher is wired in separately)\n");
+  // The main job: match each pair from scratch and evaluate against the known truth.
+  for (const Pair& p : pairs) {
+    MatchOptions match_options;
+    match_options.progress = [](const std::string& line) { fmt::print("    {}\n", line); };
+    fmt::print("match {} -> {}\n", p.source->name, p.target->name);
+    const MatchResult m = match(p.source->mesh, p.target->mesh, match_options);
+    const EvalResult e = evaluate_map(p.target->mesh, m.map, p.truth);
+    fmt::print("  D_grd {:.3f} mean edge lengths, error/sqrt(area) {:.4f}, unmatched {:.1f} %, {:.2f} s\n", e.d_grd,
+               e.d_area, 100.0 * e.unmatched_share, m.times.total);
+    if (!args.write_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(std::filesystem::path(args.write_dir) / "maps", ec);
+      if (ec) throw IOError(fmt::format("{}/maps: cannot create folder: {}", args.write_dir, ec.message()));
+      const auto path = std::filesystem::path(args.write_dir) / "maps" / (p.source->name + "__" + p.target->name + ".txt");
+      write_map(path, m.map);
+      fmt::print("  map written to {}\n", path.string());
+    }
+  }
 }
 
 }  // namespace

@@ -176,12 +176,16 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
         continue;
       }
       int chosen = -1;
+      const double self_distance = options.consistency_filter ? (*S.barycentric)(v, v) : 0.0;
       if (!options.consistency_filter) {
         chosen = ranked.front().second;
       } else {
         for (const auto& [d, w] : ranked) {
           const int v_back = back[static_cast<std::size_t>(w)];
-          if (v_back >= 0 && (*S.barycentric)(v, v_back) <= zeta) {  // Eqs. (12)-(13)
+          // Eqs. (12)-(13). The estimate is biased: g(v, v) comes out as the weighted distance to v's
+          // three samples (up to a sampling radius, which can exceed zeta on a coarse sampling), so
+          // the bias g(v, v) is subtracted. Not in the paper.
+          if (v_back >= 0 && (*S.barycentric)(v, v_back) - self_distance <= zeta) {
             chosen = w;
             break;
           }
