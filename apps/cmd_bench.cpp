@@ -4,6 +4,7 @@
 #include <fstream>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/atomic_file.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/noise/perturb.h"
 
 namespace reodesic::cli {
 namespace {
@@ -70,7 +72,7 @@ double sparse_d_grd(const Mesh& target, int source_vertices, const SparseMap& ma
 
 void register_bench(CLI::App& app) {
   struct Args {
-    std::string set, out;
+    std::string set, out, perturb;
     std::vector<std::string> extra;
     int limit = 0;
     bool complete = false;
@@ -82,6 +84,7 @@ void register_bench(CLI::App& app) {
   sub->add_option("--out", args->out, "CSV with one row per pair");
   sub->add_option("--limit", args->limit, "only the first K pairs")->check(CLI::NonNegativeNumber);
   sub->add_flag("--complete", args->complete, "match every vertex");
+  sub->add_option("--perturb", args->perturb, "add noise to every source: tunnels=K,glue=K,seed=S (see `reodesic perturb`)");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
     MatchOptions options;
@@ -97,6 +100,8 @@ void register_bench(CLI::App& app) {
     flags.complete = flags.complete || args->complete;
     apply_flags(options, flags);
     ThreadLimit limit(flags.threads);
+    const std::optional<PerturbOptions> noise =
+        args->perturb.empty() ? std::nullopt : std::optional(parse_perturb_spec(args->perturb));
 
     const std::filesystem::path dir(args->set);
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
@@ -109,9 +114,14 @@ void register_bench(CLI::App& app) {
     csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
            "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
     for (const Pair& p : pairs) {
-      const Mesh source = read_mesh(dir / p.source);
+      Mesh source = read_mesh(dir / p.source);
       const Mesh target = read_mesh(dir / p.target);
-      const auto truth = read_truth(dir / p.truth);
+      auto truth = read_truth(dir / p.truth);
+      if (noise) {  // the set's truth is for the clean source: compose it with the perturbation's
+        PerturbResult noisy = perturb(source, *noise);
+        truth = compose_truth(noisy.truth, truth);
+        source = std::move(noisy.mesh);
+      }
       const auto start = std::chrono::steady_clock::now();
       const MatchResult r = match(source, target, options);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

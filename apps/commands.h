@@ -9,5 +9,6 @@ void register_eval(CLI::App& app);
 void register_demo(CLI::App& app);
 void register_match(CLI::App& app);
 void register_bench(CLI::App& app);
+void register_perturb(CLI::App& app);
 
 }  // namespace reodesic::cli

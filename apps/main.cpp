@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   reodesic::cli::register_demo(app);
   reodesic::cli::register_match(app);
   reodesic::cli::register_bench(app);
+  reodesic::cli::register_perturb(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
