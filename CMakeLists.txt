@@ -35,6 +35,8 @@ target_link_libraries(reodesic_lib
   PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE Spectra::Spectra CGAL::CGAL)
 target_compile_options(reodesic_lib PRIVATE ${REODESIC_WARNINGS})
+# The HTML report viewer (viewer/): bundled by npm + esbuild when node exists, embedded as a source.
+include(viewer/bundle.cmake)
 # CGAL's headers trip -Wpedantic/-Wshadow; they are system headers for us.
 target_compile_definitions(reodesic_lib PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 

@@ -1,4 +1,4 @@
-// reodesic eval TARGET MAP TRUTH [--json] [--curve CSV]: measures a map against ground truth.
+// reodesic eval TARGET MAP TRUTH [--json] [--curve CSV] [--html REPORT --source SOURCE]: measures a map against ground truth.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -9,12 +9,13 @@
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/viz/html_report.h"
 
 namespace reodesic::cli {
 namespace {
 
 struct EvalArgs {
-  std::string target, map, truth, curve;
+  std::string target, map, truth, curve, html, source;
   bool json = false;
   int threads = 0;
 };
@@ -50,8 +51,12 @@ void register_eval(CLI::App& app) {
   sub->add_option("TRUTH", args->truth, "ground truth: lines \"i j\" (source vertex, target vertex)")->required();
   sub->add_flag("--json", args->json, "print the result as JSON");
   sub->add_option("--curve", args->curve, "write the error-fraction curve as CSV (threshold,fraction)");
+  auto* html = sub->add_option("--html", args->html,
+                               "write a self-contained HTML report: colours through the map, error heat map, curve");
+  html->needs(sub->add_option("--source", args->source, "source mesh (required with --html: the colours come from it)"));
   sub->add_option("--threads", args->threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   sub->callback([args] {
+    if (!args->html.empty()) require_html_viewer();
     const ThreadLimit limit(args->threads);
     const Mesh target = read_mesh(args->target);
     const std::vector<int> map = read_map(args->map);
@@ -61,6 +66,13 @@ void register_eval(CLI::App& app) {
     options.truth_name = args->truth;
     const EvalResult result = evaluate_map(target, map, truth, options);
     if (!args->curve.empty()) write_curve_csv(args->curve, result);
+    if (!args->html.empty()) {
+      const Mesh source = read_mesh(args->source);
+      const std::vector<double> errors = target_vertex_errors(target.num_vertices(), truth, result);
+      HtmlReportInput report{&source, &target, &map, {}, &errors, result.thresholds, result.fractions,
+                           args->map + " (" + args->source + " -> " + args->target + ")"};
+      write_html_report(args->html, report);
+    }
     if (args->json)
       fmt::print("{}\n", to_json(result).dump(2));
     else
