@@ -21,6 +21,22 @@ for package in "${packages[@]}"; do
   fi
 done
 
+# The HTML report's viewer (viewer/) is bundled with npm at build time: Debian's nodejs and npm,
+# unless a node and an npm are already on the PATH (installed some other way).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  for package in nodejs npm; do
+    dpkg -s "$package" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$package")
+  done
+fi
+# The browser test (tests/viz) renders a report in headless Chromium and checks the screenshot with
+# python3. Chromium is large (about 300 MB): installed only when missing; REODESIC_NO_BROWSER=1
+# skips it outside CI (the test then skips itself).
+if [[ ${CI:-} == true || ${REODESIC_NO_BROWSER:-0} != 1 ]]; then
+  for package in chromium python3; do
+    dpkg -s "$package" 2>/dev/null | grep -q '^Status: install ok installed' || missing+=("$package")
+  done
+fi
+
 if ((${#missing[@]} > 0)); then
   echo "setup: installing ${missing[*]}"
   sudo=()
