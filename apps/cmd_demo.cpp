@@ -19,6 +19,7 @@
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/match/matcher.h"
 #include "reodesic/shapes/procedural.h"
+#include "reodesic/viz/html_report.h"
 
 namespace reodesic::cli {
 namespace {
@@ -67,6 +68,23 @@ void write_demo(const std::filesystem::path& dir, const std::vector<const NamedM
       fmt::print(out, "meshes/{}.off\tmeshes/{}.off\ttruth/{}__{}.txt\n", p.source->name, p.target->name,
                  p.source->name, p.target->name);
   });
+}
+
+// The pair's HTML report (README "Seeing the map"): in DIR/reports/ with --write, else in the temporary
+// folder. Skipped with a note when the viewer was not built into this binary.
+void write_report(const DemoArgs& args, const Pair& p, const MatchResult& m, const EvalResult& e) {
+  if (!html_viewer_available()) {
+    fmt::print("  report: not written (the HTML viewer was not built: node/npm were missing)\n");
+    return;
+  }
+  const std::filesystem::path dir = args.write_dir.empty() ? std::filesystem::temp_directory_path() / "reodesic-demo"
+                                                           : std::filesystem::path(args.write_dir) / "reports";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw IOError(fmt::format("{}: cannot create folder: {}", dir.string(), ec.message()));
+  const std::string name = p.source->name + "__" + p.target->name;
+  fmt::print("  report: {}\n", write_demo_report(dir / (name + ".html"), p.source->mesh, p.target->mesh, m, p.truth, e,
+                                                 p.source->name + " -> " + p.target->name));
 }
 
 void run_demo(const DemoArgs& args) {
@@ -121,6 +139,7 @@ void run_demo(const DemoArgs& args) {
       write_map(path, m.map);
       fmt::print("  map written to {}\n", path.string());
     }
+    write_report(args, p, m, e);
   }
 }
 
