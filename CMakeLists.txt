@@ -14,7 +14,6 @@ option(REODESIC_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
-find_package(CGAL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
@@ -33,12 +32,10 @@ set_target_properties(reodesic_lib PROPERTIES OUTPUT_NAME reodesic)
 target_include_directories(reodesic_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reodesic_lib
   PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE Spectra::Spectra CGAL::CGAL)
+  PRIVATE Spectra::Spectra)
 target_compile_options(reodesic_lib PRIVATE ${REODESIC_WARNINGS})
 # The HTML report viewer (viewer/): bundled by npm + esbuild when node exists, embedded as a source.
 include(viewer/bundle.cmake)
-# CGAL's headers trip -Wpedantic/-Wshadow; they are system headers for us.
-target_compile_definitions(reodesic_lib PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 
 # The command-line tool: build/reodesic
 file(GLOB REODESIC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)

@@ -4,12 +4,10 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-# The README's "Dependencies" section says why each is needed. libgmp-dev, libmpfr-dev and
-# libboost-dev come with libcgal-dev anyway; they are listed so that a missing one is named.
+# The README's "Dependencies" section says why each is needed.
 packages=(
   cmake ninja-build g++
   libeigen3-dev libspectra-dev
-  libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -120,6 +120,8 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   });
   for (const Job& job : jobs) r.sparse_candidate_init.push_back(job.candidate);
   r.times.sparse = since(t0);
+  say(fmt::format("sparse maps: {} triplets, best D_iso {:.3g} with {} matches ({:.2f} s)", jobs.size(),
+                  results[order.front()].distortion, results[order.front()].map.size(), r.times.sparse));
 
   // Stage 4: trim, recover, refine (Section 4.6.2). At the sparse resolution D_iso is dominated by the
   // sampling offset between the two shapes' samples (up to half a sampling radius per match), which
@@ -135,62 +137,95 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     for (std::size_t f : finalists) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
     if (!repeat) finalists.push_back(j);
   }
-  std::size_t best = finalists.front();
-  double best_score = std::numeric_limits<double>::infinity();
+  struct Finalist {
+    std::size_t job;
+    RefineResult refined;
+    double score;
+  };
+  std::vector<Finalist> refined_finalists;
   for (std::size_t f : finalists) {
     RefineResult refined_f = trim_recover_refine(*S, *T, results[f], o.refine);
     const double score = isometric_distortion(*S, *T, refined_f.map, results[f].triplet, kind).total;
     results[f].refined_distortion = score;
-    results[f].refined_orientation = orientation_agreement(*S, *T, refined_f.map);
-    if (score < best_score) {
-      best_score = score;
-      best = f;
-      r.refined = std::move(refined_f);
-    }
+    refined_finalists.push_back({f, std::move(refined_f), score});
   }
-  r.sparse = results[best];
-  r.winner_candidate = jobs[best].candidate;
-  r.sparse_candidates = std::move(results);
-  r.times.sparse = since(t0);
-  say(fmt::format("sparse map: {} triplets, winner from {} with {} matches, D_iso {:.3g} ({:.2f} s)", jobs.size(),
-                  r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)], r.sparse.map.size(),
-                  r.sparse.distortion, r.times.sparse));
-
-  const Distortion refined = isometric_distortion(*S, *T, r.refined.map, r.sparse.triplet, kind);
-  r.refined_distortion = refined.total;
+  std::stable_sort(refined_finalists.begin(), refined_finalists.end(),
+                   [](const Finalist& a, const Finalist& b) { return a.score < b.score; });
   r.times.refine = since(t0);
-  say(fmt::format("refine: {} trimmed, {} recovered, {} matches, robust map {} ({:.2f} s)", r.refined.trimmed,
-                  r.refined.recovered, r.refined.map.size(), r.refined.robust.size(), r.times.refine));
+  say(fmt::format("refine: {} finalists refined, best refined D_iso {:.3g} ({:.2f} s)", refined_finalists.size(),
+                  refined_finalists.front().score, r.times.refine));
 
   // Stage 5: the dense map (Section 4.7) guided by the supplemented robust map phi'_robust: the final
   // robust map, (i) the 10 farthest sparse matches, (ii) the sparse matches with d_iso below D_iso,
   // (iii) the winner triplet; repeats kept, which weighs them more.
   t0 = Clock::now();
-  r.anchors = r.refined.robust;
-  append_all(r.anchors, farthest_matches(*S, r.refined.map, o.refine.farthest_matches));
-  for (std::size_t k = 0; k < r.refined.map.size(); ++k)
-    if (refined.per_match[k] < refined.total) r.anchors.push_back(r.refined.map[k]);
-  append_all(r.anchors, r.sparse.triplet);
-  std::vector<int> anchor_targets;
-  for (const VertexMatch& m : r.anchors) anchor_targets.push_back(m.target);
-  T->ensure_rows(anchor_targets);
-  // The winner triplet's targets are samples, up to half a sampling radius from the true images of
-  // its source samples; the 5 % ratio band of the dense filter (Eq. 11) is far thinner than that, so
-  // the unrefined triplet would filter out the right candidates of every vertex it is off for. The
-  // triplet is refined like every other match first (against the final robust map). Not in the paper.
-  r.dense_triplet = r.sparse.triplet;
-  if (o.refine.enabled && o.refine_dense_triplet) {
-    for (VertexMatch& m : r.dense_triplet) {
-      SparseMap others;
-      for (const VertexMatch& x : r.refined.robust)
-        if (x.source != m.source) others.push_back(x);
-      m = refine_match(*S, *T, others, m, o.refine.patch_radius * T->sampling_radius);
+  struct DenseRun {
+    SparseMap anchors, triplet;
+    DenseResult dense;
+    double orientation = 0;
+  };
+  auto dense_for = [&](const SparseResult& sparse, const RefineResult& refined_map) {
+    DenseRun run;
+    const Distortion d = isometric_distortion(*S, *T, refined_map.map, sparse.triplet, kind);
+    run.anchors = refined_map.robust;
+    append_all(run.anchors, farthest_matches(*S, refined_map.map, o.refine.farthest_matches));
+    for (std::size_t k = 0; k < refined_map.map.size(); ++k)
+      if (d.per_match[k] < d.total) run.anchors.push_back(refined_map.map[k]);
+    append_all(run.anchors, sparse.triplet);
+    std::vector<int> anchor_targets;
+    for (const VertexMatch& m : run.anchors) anchor_targets.push_back(m.target);
+    T->ensure_rows(anchor_targets);
+    // The winner triplet's targets are samples, up to half a sampling radius from the true images of
+    // its source samples, while the ratio band of the dense filter (Eq. 11) is far thinner: the
+    // unrefined triplet would filter out the right candidates of every vertex it is off for. So the
+    // triplet is refined like every other match first (against the final robust map). Not in the paper.
+    run.triplet = sparse.triplet;
+    if (o.refine.enabled && o.refine_dense_triplet) {
+      for (VertexMatch& m : run.triplet) {
+        SparseMap others;
+        for (const VertexMatch& x : refined_map.robust)
+          if (x.source != m.source) others.push_back(x);
+        m = refine_match(*S, *T, others, m, o.refine.patch_radius * T->sampling_radius);
+      }
+      std::vector<int> triplet_targets;
+      for (const VertexMatch& m : run.triplet) triplet_targets.push_back(m.target);
+      T->ensure_rows(triplet_targets);
     }
-    std::vector<int> triplet_targets;
-    for (const VertexMatch& m : r.dense_triplet) triplet_targets.push_back(m.target);
-    T->ensure_rows(triplet_targets);
+    run.dense = dense_map(*S, *T, run.anchors, run.triplet, o.dense);
+    SparseMap at_samples;
+    for (int row = 0; row < S->num_samples(); ++row) {
+      const int v = S->sample_vertex(row), t = run.dense.map[static_cast<std::size_t>(v)];
+      if (t >= 0) at_samples.push_back({v, t, 0});
+    }
+    run.orientation = orientation_agreement(*S, *T, at_samples);
+    return run;
+  };
+  // Symmetric-flip check (not in the paper): a left-right flip is an isometry of a symmetric body, so
+  // D_iso cannot reject it, but it reverses the surface orientation. If the dense map of the best
+  // finalist reverses the winding of most sample triangles, the next finalists are tried and the
+  // first one that keeps it (or else the one that keeps it best) wins.
+  std::size_t chosen = 0;
+  DenseRun best_run;
+  const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
+  for (std::size_t k = 0; k < tries; ++k) {
+    DenseRun run = dense_for(results[refined_finalists[k].job], refined_finalists[k].refined);
+    say(fmt::format("dense map of finalist {}: orientation agreement {:.2f}", k, run.orientation));
+    if (k == 0 || run.orientation > best_run.orientation) {
+      best_run = std::move(run);
+      chosen = k;
+    }
+    if (best_run.orientation >= o.orientation_threshold) break;
   }
-  r.dense = dense_map(*S, *T, r.anchors, r.dense_triplet, o.dense);
+  const Finalist& winner = refined_finalists[chosen];
+  r.refined = winner.refined;
+  r.refined_distortion = winner.score;
+  r.sparse = results[winner.job];
+  r.winner_candidate = jobs[winner.job].candidate;
+  r.sparse_candidates = std::move(results);
+  r.anchors = std::move(best_run.anchors);
+  r.dense_triplet = std::move(best_run.triplet);
+  r.dense = std::move(best_run.dense);
+  r.orientation = best_run.orientation;
   r.map = r.dense.map;
   r.times.dense = since(t0);
   r.times.total = since(start);
@@ -264,7 +299,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"unmatched", r.dense.unmatched},
                 {"no_candidate", r.dense.no_candidate},
                 {"inconsistent", r.dense.inconsistent},
-                {"mean_candidates", r.dense.mean_candidates}};
+                {"mean_candidates", r.dense.mean_candidates},
+                {"orientation_agreement", r.orientation}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};

@@ -44,6 +44,11 @@ struct MatchOptions {
   bool select_by_geodesic_distortion = true;
   // Refine the winner triplet's targets before the dense filters use it (see the matcher's stage 5).
   bool refine_dense_triplet = true;
+  // Symmetric-flip check by orientation (see the matcher's stage 5): how many refined finalists may be
+  // taken to the dense map, and the share of sample triangles whose winding must agree to accept one.
+  bool orientation_check = true;
+  int orientation_tries = 3;
+  double orientation_threshold = 0.6;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
 };
 
@@ -64,6 +69,7 @@ struct MatchResult {
   SparseMap dense_triplet;              // the winner triplet as used by the dense filters (refined)
   SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept)
   DenseResult dense;
+  double orientation = 0;               // orientation agreement of the dense map at the samples
   std::vector<double> heat_times;
   StageTimes times;
   int source_vertices = 0, target_vertices = 0;
