@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 
+#include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 
 #include "reodesic/spectral/spectrum.h"
@@ -78,6 +79,13 @@ class TripletIndex {
   }
   std::array<double, 3> coords(int v) const { return {g_[0][v], g_[1][v], g_[2][v]}; }
 
+  // Whether vertex w's three distances are ratio-compatible with `query` (Eq. 11 with the slack).
+  bool compatible(const std::array<double, 3>& query, int w, double rho, double slack) const {
+    for (int k = 0; k < 3; ++k)
+      if (!ratio_compatible(query[static_cast<std::size_t>(k)], g_[static_cast<std::size_t>(k)][w], rho, slack)) return false;
+    return true;
+  }
+
   // Vertices w whose three distances are ratio-compatible with `query` (ascending vertex order).
   template <class Accept>
   void candidates(const std::array<double, 3>& query, double rho, double slack, Accept&& accept,
@@ -103,6 +111,51 @@ class TripletIndex {
   std::array<const double*, 3> g_{};
   std::vector<int> order_;
   std::vector<double> key_;
+};
+
+// Nearest neighbours in the space of geodesic distances to a few anchors: for the AnchorDistances
+// descriptor the right target vertex has (nearly) the same distances to every anchor, so the k nearest
+// in the distances to the first kIndexAnchors distinct anchors are the candidates. This keeps the
+// dense stage O(V log V) where the ratio box alone grows with V (a 52K-vertex TOSCA pair: 447 s).
+class AnchorSpaceIndex {
+ public:
+  static constexpr int kIndexAnchors = 8;
+  AnchorSpaceIndex(const ShapeData& shape, const std::vector<int>& anchors) : V_(shape.num_vertices()) {
+    for (int a : anchors)
+      if (static_cast<int>(dims_.size()) < kIndexAnchors && std::find(dims_.begin(), dims_.end(), a) == dims_.end())
+        dims_.push_back(a);
+    K_ = static_cast<int>(dims_.size());
+    coords_.resize(static_cast<std::size_t>(V_) * static_cast<std::size_t>(K_));
+    for (int k = 0; k < K_; ++k) {
+      const double* g = shape.row(dims_[static_cast<std::size_t>(k)]);
+      for (int v = 0; v < V_; ++v)
+        coords_[static_cast<std::size_t>(v) * K_ + k] = static_cast<float>(std::isfinite(g[v]) ? g[v] : 1e6);
+    }
+    tree_ = std::make_unique<Tree>(K_, *this, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    tree_->buildIndex();
+  }
+  // nanoflann's dataset interface
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(V_); }
+  float kdtree_get_pt(std::size_t v, std::size_t k) const { return coords_[v * static_cast<std::size_t>(K_) + k]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+
+  const float* point(int v) const { return &coords_[static_cast<std::size_t>(v) * K_]; }
+  // The k nearest vertices of `query` (a point of the other shape's index, same anchor order).
+  void nearest(const float* query, int k, std::vector<int>& out) const {
+    std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
+    std::vector<float> dist(static_cast<std::size_t>(k));
+    const std::size_t n = tree_->knnSearch(query, static_cast<std::size_t>(k), idx.data(), dist.data());
+    out.assign(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(n));
+    std::sort(out.begin(), out.end());
+  }
+
+ private:
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, AnchorSpaceIndex>, AnchorSpaceIndex, -1>;
+  int V_ = 0, K_ = 0;
+  std::vector<int> dims_;
+  std::vector<float> coords_;
+  std::unique_ptr<Tree> tree_;
 };
 
 }  // namespace
@@ -135,13 +188,39 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   const double slack_or_all = f.reodesic_filter ? slack : big;
   auto hks_ok = [&](int s, int t) { return !f.hks_filter || std::abs(S.hks[s] - T.hks[t]) <= f.hks_tolerance; };
 
+  // Candidate generation: the ratio box of Eq. (11) over all vertices, or (AnchorDistances) the nearest
+  // neighbours in anchor-distance space, then the same filters.
+  std::unique_ptr<AnchorSpaceIndex> space_s, space_t;
+  if (raw) {
+    space_s = std::make_unique<AnchorSpaceIndex>(S, anchor_s);
+    space_t = std::make_unique<AnchorSpaceIndex>(T, anchor_t);
+  }
+  auto candidates_in_t = [&](int v, std::vector<int>& out) {
+    if (!raw) {
+      index_t.candidates(index_s.coords(v), rho, slack_or_all, [&](int w) { return hks_ok(v, w); }, out);
+      return;
+    }
+    space_t->nearest(space_s->point(v), options.neighbours, out);
+    const auto q = index_s.coords(v);
+    std::erase_if(out, [&](int w) { return !hks_ok(v, w) || !index_t.compatible(q, w, rho, slack_or_all); });
+  };
+  auto candidates_in_s = [&](int w, std::vector<int>& out) {
+    if (!raw) {
+      index_s.candidates(index_t.coords(w), rho, slack_or_all, [&](int v) { return hks_ok(v, w); }, out);
+      return;
+    }
+    space_s->nearest(space_t->point(w), options.neighbours, out);
+    const auto q = index_t.coords(w);
+    std::erase_if(out, [&](int v) { return !hks_ok(v, w) || !index_s.compatible(q, v, rho, slack_or_all); });
+  };
+
   // Backward: each target vertex's best source vertex by the same rule (for the consistency test).
   std::vector<int> back(static_cast<std::size_t>(VT), -1);
   if (options.consistency_filter) {
     tbb::parallel_for(tbb::blocked_range<int>(0, VT, 64), [&](const tbb::blocked_range<int>& r) {
       std::vector<int> cand;
       for (int w = r.begin(); w < r.end(); ++w) {
-        index_s.candidates(index_t.coords(w), rho, slack_or_all, [&](int v) { return hks_ok(v, w); }, cand);
+        candidates_in_s(w, cand);
         float best = std::numeric_limits<float>::infinity();
         for (int v : cand) {
           const float d = dissimilarity(HT.row(w).data(), HS.row(v).data(), D, best);
@@ -165,7 +244,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     std::vector<int> cand;
     std::vector<std::pair<float, int>> ranked;
     for (int v = r.begin(); v < r.end(); ++v) {
-      index_t.candidates(index_s.coords(v), rho, slack_or_all, [&](int w) { return hks_ok(v, w); }, cand);
+      candidates_in_t(v, cand);
       counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
       ranked.clear();
       for (int w : cand)

@@ -25,6 +25,7 @@ struct DenseOptions {
   bool heat_vectors = true;         // false: geodesic vectors (Table 2 "Pure geo.")
   // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
   DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
+  int neighbours = 48;              // AnchorDistances: candidates from the 48 nearest in anchor-distance space
   double trim_keep = 1.0;           // AnchorDistances: mean over the closest share of the anchors (1 = all)
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape
