@@ -68,6 +68,96 @@ double sparse_d_grd(const Mesh& target, int source_vertices, const SparseMap& ma
   return evaluate_map(target, m, lines).d_grd;
 }
 
+struct SetSummary {
+  double mean_d_grd = 0, median_d_grd = 0, mean_unmatched = 0, mean_seconds = 0;
+  std::string csv;
+};
+
+double mean_of(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+// Matches and evaluates every pair; prints a row per pair when `rows` is set.
+SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const MatchOptions& options,
+                   const std::optional<PerturbOptions>& noise, bool rows) {
+  if (rows)
+    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
+               "sparse", "refined", "seconds");
+  std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d;
+  std::ostringstream csv;
+  csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
+         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
+  for (const Pair& p : pairs) {
+    Mesh source = read_mesh(dir / p.source);
+    const Mesh target = read_mesh(dir / p.target);
+    auto truth = read_truth(dir / p.truth);
+    if (noise) {  // the set's truth is for the clean source: compose it with the perturbation's
+      PerturbResult noisy = perturb(source, *noise);
+      truth = compose_truth(noisy.truth, truth);
+      source = std::move(noisy.mesh);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const MatchResult r = match(source, target, options);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const EvalResult e = evaluate_map(target, r.map, truth);
+    const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
+    const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
+    const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
+                             std::filesystem::path(p.target).stem().string();
+    if (rows) {
+      fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
+                 target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
+      std::fflush(stdout);
+    }
+    d_grd.push_back(e.d_grd);
+    unmatched.push_back(e.unmatched_share);
+    seconds.push_back(secs);
+    sparse_d.push_back(ds);
+    refined_d.push_back(dr);
+    const StageTimes& t = r.times;
+    csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                       name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
+                       r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
+  }
+  if (rows) {
+    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "mean", "", "", mean_of(d_grd),
+               100 * mean_of(unmatched), mean_of(sparse_d), mean_of(refined_d), mean_of(seconds));
+    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
+               100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
+  }
+  return {mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), csv.str()};
+}
+
+// Parses match options (as after `--`) on top of defaults.
+void parse_match_words(const std::vector<std::string>& extra, MatchOptions& options, MatchFlags& flags) {
+  CLI::App parser{"match options"};
+  add_match_options(parser, options, flags);
+  std::vector<std::string> words(extra.rbegin(), extra.rend());  // CLI11 takes them reversed
+  try {
+    parser.parse(words);
+  } catch (const CLI::ParseError& e) {
+    throw InvalidInputError(std::string("bench: bad match option after --: ") + e.what());
+  }
+}
+
+// The paper's Table 2 (and this project's own departures from the paper), one configuration a row.
+const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_configurations() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> configs{
+      {"default", {}},
+      {"refinement off", {"--no-refine"}},
+      {"flip alleviation off", {"--no-flip", "--orientation-tries", "1"}},
+      {"reodesic filter off", {"--no-reodesic-filter"}},
+      {"HKS filter off", {"--no-hks-filter"}},
+      {"consistency filter off", {"--no-consistency"}},
+      {"M = 7", {"-M", "7"}},
+      {"N = 100", {"-N", "100"}},
+      {"plain geodesics", {"--plain-geodesics"}},
+      {"paper's selection", {"--select-geodesic", "false", "--select-refined", "1", "--orientation-tries", "1"}},
+      {"paper's dense map", {"--dense-heat", "--dense-rho", "0.95"}},
+  };
+  return configs;
+}
+
 }  // namespace
 
 void register_bench(CLI::App& app) {
@@ -75,28 +165,22 @@ void register_bench(CLI::App& app) {
     std::string set, out, perturb;
     std::vector<std::string> extra;
     int limit = 0;
-    bool complete = false;
+    bool complete = false, ablation = false;
   };
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand("bench", "Match and evaluate every pair of a data set laid out as in ../shared/data");
   sub->add_option("SET_DIR", args->set, "folder with pairs.tsv, meshes/ and truth/")->required()->check(CLI::ExistingDirectory);
   sub->add_option("extra", args->extra, "after --: match options for every pair (see `reodesic match --help`)");
-  sub->add_option("--out", args->out, "CSV with one row per pair");
+  sub->add_option("--out", args->out, "CSV with one row per pair (with --ablation: one row per configuration)");
   sub->add_option("--limit", args->limit, "only the first K pairs")->check(CLI::NonNegativeNumber);
   sub->add_flag("--complete", args->complete, "match every vertex");
   sub->add_option("--perturb", args->perturb, "add noise to every source: tunnels=K,glue=K,seed=S (see `reodesic perturb`)");
+  sub->add_flag("--ablation", args->ablation, "the paper's Table 2: every configuration over the set, one summary row each");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
     MatchOptions options;
     MatchFlags flags;
-    CLI::App extra_parser{"match options"};
-    add_match_options(extra_parser, options, flags);
-    std::vector<std::string> words(args->extra.rbegin(), args->extra.rend());  // CLI11 takes them reversed
-    try {
-      extra_parser.parse(words);
-    } catch (const CLI::ParseError& e) {
-      throw InvalidInputError(std::string("bench: bad match option after --: ") + e.what());
-    }
+    parse_match_words(args->extra, options, flags);
     flags.complete = flags.complete || args->complete;
     apply_flags(options, flags);
     ThreadLimit limit(flags.threads);
@@ -107,47 +191,29 @@ void register_bench(CLI::App& app) {
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
-    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
-               "sparse", "refined", "seconds");
-    std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d;
-    std::ostringstream csv;
-    csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
-           "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
-    for (const Pair& p : pairs) {
-      Mesh source = read_mesh(dir / p.source);
-      const Mesh target = read_mesh(dir / p.target);
-      auto truth = read_truth(dir / p.truth);
-      if (noise) {  // the set's truth is for the clean source: compose it with the perturbation's
-        PerturbResult noisy = perturb(source, *noise);
-        truth = compose_truth(noisy.truth, truth);
-        source = std::move(noisy.mesh);
-      }
-      const auto start = std::chrono::steady_clock::now();
-      const MatchResult r = match(source, target, options);
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const EvalResult e = evaluate_map(target, r.map, truth);
-      const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
-      const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
-      const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
-                               std::filesystem::path(p.target).stem().string();
-      fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
-                 target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
-      std::fflush(stdout);
-      d_grd.push_back(e.d_grd);
-      unmatched.push_back(e.unmatched_share);
-      seconds.push_back(secs);
-      sparse_d.push_back(ds);
-      refined_d.push_back(dr);
-      const StageTimes& t = r.times;
-      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
-                         name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
-                         r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
+    if (!args->ablation) {
+      const SetSummary summary = run_set(dir, pairs, options, noise, true);
+      if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << summary.csv; });
+      return;
     }
-    auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
-    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "mean", "", "", mean(d_grd),
-               100 * mean(unmatched), mean(sparse_d), mean(refined_d), mean(seconds));
-    fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
-               100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
+    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9}\n", "configuration", "mean D_grd", "median", "unmatched", "seconds");
+    std::ostringstream csv;
+    csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,mean_seconds\n";
+    for (const auto& [name, words] : ablation_configurations()) {
+      MatchOptions o;
+      MatchFlags f;
+      std::vector<std::string> all = args->extra;
+      all.insert(all.end(), words.begin(), words.end());
+      parse_match_words(all, o, f);
+      f.complete = f.complete || args->complete;
+      apply_flags(o, f);
+      const SetSummary summary = run_set(dir, pairs, o, noise, false);
+      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>9.2f}\n", name, summary.mean_d_grd, summary.median_d_grd,
+                 100 * summary.mean_unmatched, summary.mean_seconds);
+      std::fflush(stdout);
+      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.3f}\n", name, summary.mean_d_grd, summary.median_d_grd,
+                         summary.mean_unmatched, summary.mean_seconds);
+    }
     if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << csv.str(); });
   });
 }
