@@ -20,6 +20,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--select-geodesic", o.select_by_geodesic_distortion, "rank sparse maps by plain-geodesic D_iso (false: by reodesic D_iso, the paper's)")->capture_default_str();
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9)");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");

@@ -47,8 +47,8 @@ struct MatchOptions {
   // Symmetric-flip check by orientation (see the matcher's stage 5): how many refined finalists may be
   // taken to the dense map, and the share of sample triangles whose winding must agree to accept one.
   bool orientation_check = true;
-  int orientation_tries = 3;
-  double orientation_threshold = 0.6;
+  int orientation_tries = 6;
+  double orientation_threshold = 0.7;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
 };
 
