@@ -169,7 +169,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     anchor_t.push_back(m.target);
   }
   const bool raw = options.descriptor == DenseDescriptor::AnchorDistances;
-  const bool heat = options.heat_vectors && options.descriptor == DenseDescriptor::Heat;
+  const bool heat = options.descriptor == DenseDescriptor::Heat;
   const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
   const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
   const float keep = static_cast<float>(options.trim_keep);

@@ -48,7 +48,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   o.sparse.distance = kind;
   if (!o.reodesics) {
     o.sparse.heat_vectors = false;
-    o.dense.heat_vectors = false;
+    if (o.dense.descriptor == DenseDescriptor::Heat) o.dense.descriptor = DenseDescriptor::GeodesicVector;
   }
   auto say = [&](const std::string& line) {
     if (o.progress) o.progress(line);
@@ -282,7 +282,6 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                           {"pairs", pairs_json(r.sparse_candidates[k].map)},
                           {"D_iso", r.sparse_candidates[k].distortion},
                           {"D_iso_refined", r.sparse_candidates[k].refined_distortion},
-                          {"orientation_refined", r.sparse_candidates[k].refined_orientation},
                           {"D_iso_geodesic", r.sparse_candidates[k].geodesic_distortion},
                           {"orientation", r.sparse_candidates[k].orientation}});
   j["sparse_candidates"] = candidates;

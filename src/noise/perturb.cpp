@@ -22,6 +22,7 @@
 #include "reodesic/core/errors.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/shapes/ring_zip.h"
 
 namespace reodesic {
 namespace {
@@ -265,23 +266,6 @@ std::vector<int> aligned_far_loop(const Mesh& mesh, const std::vector<int>& near
   return rotated;
 }
 
-// Zips ring P (in the orientation of the hole it closes) to ring Q (in the remaining surface's
-// orientation), both starting at aligned points: each triangle advances along whichever ring is behind
-// in arc-length fraction.
-void zip(const std::vector<int>& P, const std::vector<double>& tp, const std::vector<int>& Q,
-         const std::vector<double>& tq, std::vector<std::array<int, 3>>& faces) {
-  const int np = static_cast<int>(P.size()), nq = static_cast<int>(Q.size());
-  int i = 0, j = 0;
-  while (i < np || j < nq) {
-    if (j == nq || (i < np && tp[i + 1] <= tq[j + 1])) {
-      faces.push_back({P[i], P[(i + 1) % np], Q[j % nq]});
-      ++i;
-    } else {
-      faces.push_back({P[i % np], Q[(j + 1) % nq], Q[j]});
-      ++j;
-    }
-  }
-}
 
 struct Cut {
   Site site;
@@ -297,7 +281,7 @@ void join(const Mesh& mesh, const Topology& topo, const Cut& cut, int first_new,
   const Eigen::MatrixXd A = loop_points(mesh, near), B = loop_points(mesh, far);
   const auto ta = loop_fractions(A), tb = loop_fractions(B);
   if (!cut.tube) {
-    zip(near, ta, far, tb, faces);
+    zip_rings(near, ta, far, tb, faces);
     return;
   }
   const Vec3 ca = A.colwise().mean().transpose(), cb = B.colwise().mean().transpose();
@@ -329,10 +313,10 @@ void join(const Mesh& mesh, const Topology& topo, const Cut& cut, int first_new,
       ring[i] = first_new + static_cast<int>(extra.size());
       extra.push_back(c + (1 - s) * (A.row(i).transpose() - ca) + s * (loop_point(B, tb, ta[i]) - cb));
     }
-    zip(previous, ta, ring, ta, faces);
+    zip_rings(previous, ta, ring, ta, faces);
     previous = std::move(ring);
   }
-  zip(previous, ta, far, tb, faces);
+  zip_rings(previous, ta, far, tb, faces);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include "reodesic/core/errors.h"
 #include "reodesic/shapes/procedural.h"
+#include "reodesic/shapes/ring_zip.h"
 
 namespace reodesic {
 namespace {
@@ -581,32 +582,16 @@ Mesh add_tunnel(const Mesh& posed, const TunnelPlan& plan) {
   for (int f = 0; f < posed.num_faces(); ++f)
     if (!removed[f]) faces.push_back({posed.F(f, 0), posed.F(f, 1), posed.F(f, 2)});
 
-  // Zips ring P (traversed in the removed hand disc's orientation) to ring Q, both starting at aligned
-  // points: each triangle advances along one of them, whichever is behind in arc-length fraction.
-  auto zip = [&](const std::vector<int>& P, const std::vector<double>& tp, const std::vector<int>& Q,
-                 const std::vector<double>& tq) {
-    const int np = static_cast<int>(P.size()), nq = static_cast<int>(Q.size());
-    int i = 0, j = 0;
-    while (i < np || j < nq) {
-      if (j == nq || (i < np && tp[i + 1] <= tq[j + 1])) {
-        faces.push_back({P[i], P[(i + 1) % np], Q[j % nq]});
-        ++i;
-      } else {
-        faces.push_back({P[i % np], Q[(j + 1) % nq], Q[j]});
-        ++j;
-      }
-    }
-  };
   std::vector<int> previous = plan.hand.loop;
   std::vector<double> t_previous = ta;
   for (int r = 0; r < rings; ++r) {
     std::vector<int> ring(n);
     for (int i = 0; i < n; ++i) ring[i] = base + r * n + i;
-    zip(previous, t_previous, ring, ta);
+    zip_rings(previous, t_previous, ring, ta, faces);
     previous = std::move(ring);
     t_previous = ta;
   }
-  zip(previous, t_previous, plan.hip_loop, tb);
+  zip_rings(previous, t_previous, plan.hip_loop, tb, faces);
 
   Mesh out;
   out.V = std::move(V);

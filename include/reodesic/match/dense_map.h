@@ -22,7 +22,6 @@ struct DenseOptions {
   // because the winner triplet's targets are samples up to half a sampling radius off their true
   // images (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8; NOTES.md).
   FilterOptions filter{.rho = 0.8};
-  bool heat_vectors = true;         // false: geodesic vectors (Table 2 "Pure geo.")
   // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
   DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
   int neighbours = 48;              // AnchorDistances: candidates from the 48 nearest in anchor-distance space

@@ -53,7 +53,6 @@ struct SparseResult {
   SparseMap triplet;    // phi_brute3 that produced it
   double geodesic_distortion = 0;  // D_iso with plain geodesics (diagnostic)
   double orientation = 0;          // orientation_agreement of the map
-  double refined_orientation = -1;  // orientation_agreement after refinement (matcher)
   double refined_distortion = -1;  // D_iso after trim/recover/refine, if it was refined (matcher)
 };
 
