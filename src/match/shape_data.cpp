@@ -19,45 +19,58 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The seed of farthest-point sampling (the paper's "arbitrary initial vertex", Section 4.5): the vertex
-// of the largest connected component farthest (in space) from that component's vertex centroid. Unlike
-// "vertex 0" this does not depend on the vertex order, so re-ordering a mesh's vertices re-orders the
-// map and nothing else. Unreferenced vertices are components of size one and never win.
-int seed_vertex(const Mesh& mesh, const EdgeGraph& graph) {
+// Connected components of the edge graph: a label per vertex (the lowest vertex index of its
+// component) and the label of the largest component (by vertex count; unreferenced vertices are
+// components of size one and never win).
+struct Components {
+  std::vector<int> label;
+  int largest = 0;
+  int largest_size = 0;
+};
+
+Components connected_components(const EdgeGraph& graph) {
   const int n = graph.num_vertices();
-  std::vector<int> label(static_cast<std::size_t>(n), -1);
-  int best_label = 0, best_size = 0;
+  Components c;
+  c.label.assign(static_cast<std::size_t>(n), -1);
   std::vector<int> stack;
   for (int v = 0; v < n; ++v) {
-    if (label[static_cast<std::size_t>(v)] >= 0) continue;
+    if (c.label[static_cast<std::size_t>(v)] >= 0) continue;
     int size = 0;
     stack.assign(1, v);
-    label[static_cast<std::size_t>(v)] = v;
+    c.label[static_cast<std::size_t>(v)] = v;
     while (!stack.empty()) {
       const int x = stack.back();
       stack.pop_back();
       ++size;
       for (int e = graph.offsets[static_cast<std::size_t>(x)]; e < graph.offsets[static_cast<std::size_t>(x) + 1]; ++e) {
         const int y = graph.neighbors[static_cast<std::size_t>(e)];
-        if (label[static_cast<std::size_t>(y)] < 0) {
-          label[static_cast<std::size_t>(y)] = v;
+        if (c.label[static_cast<std::size_t>(y)] < 0) {
+          c.label[static_cast<std::size_t>(y)] = v;
           stack.push_back(y);
         }
       }
     }
-    if (size > best_size) {
-      best_size = size;
-      best_label = v;
+    if (size > c.largest_size) {
+      c.largest_size = size;
+      c.largest = v;
     }
   }
+  return c;
+}
+
+// The seed of farthest-point sampling (the paper's "arbitrary initial vertex", Section 4.5): the vertex
+// of the largest connected component farthest (in space) from that component's vertex centroid. Unlike
+// "vertex 0" this does not depend on the vertex order, so re-ordering a mesh's vertices re-orders the
+// map and nothing else.
+int seed_vertex(const Mesh& mesh, const Components& c) {
   Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
-  for (int v = 0; v < n; ++v)
-    if (label[static_cast<std::size_t>(v)] == best_label) centroid += mesh.V.row(v);
-  centroid /= best_size;
-  int seed = best_label;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (c.label[static_cast<std::size_t>(v)] == c.largest) centroid += mesh.V.row(v);
+  centroid /= c.largest_size;
+  int seed = c.largest;
   double far = -1;
-  for (int v = 0; v < n; ++v)
-    if (label[static_cast<std::size_t>(v)] == best_label) {
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (c.label[static_cast<std::size_t>(v)] == c.largest) {
       const double d = (mesh.V.row(v) - centroid).squaredNorm();
       if (d > far) {
         far = d;
@@ -65,6 +78,17 @@ int seed_vertex(const Mesh& mesh, const EdgeGraph& graph) {
       }
     }
   return seed;
+}
+
+// Area of the faces of one component.
+double component_area(const Mesh& mesh, const Components& c) {
+  double area = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (c.label[static_cast<std::size_t>(mesh.F(f, 0))] != c.largest) continue;
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), d = mesh.V.row(mesh.F(f, 2));
+    area += 0.5 * (b - a).cross(d - a).norm();
+  }
+  return area;
 }
 
 constexpr int kNormalSmoothingRounds = 40;
@@ -77,6 +101,16 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   mesh = std::move(normalized.mesh);
   scale = normalized.scale;
   graph = build_edge_graph(mesh);
+  // Unit area for the component that is matched (the largest): small debris or a second body must
+  // not shrink it, or the two shapes' distances would no longer be comparable.
+  const Components components = connected_components(graph);
+  const double main_area = component_area(mesh, components);
+  if (main_area > 0 && main_area < 1.0 - 1e-9) {
+    const double grow = 1.0 / std::sqrt(main_area);
+    mesh.V *= grow;
+    scale /= grow;
+    graph = build_edge_graph(mesh);
+  }
   mean_edge = graph.mean_edge_length();
   const Eigen::SparseMatrix<double> L = cotan_laplacian(mesh);
   mass = lumped_mass(mesh);
@@ -107,7 +141,7 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   start = std::chrono::steady_clock::now();
   SamplingOptions sampling;
   sampling.num_samples = options.num_samples;
-  sampling.seed_vertex = seed_vertex(mesh, graph);
+  sampling.seed_vertex = seed_vertex(mesh, components);
   samples = farthest_point_sampling(graph, sampling);
   sample_row_.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
   for (int r = 0; r < samples.num_sources(); ++r) sample_row_[static_cast<std::size_t>(sample_vertex(r))] = r;

@@ -153,3 +153,28 @@ TEST(Orientation, IdentityAgreesAndMirrorDisagrees) {
 
 }  // namespace
 }  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(Matcher, SecondComponentStaysUnmatchedAndTheFirstIsExact) {
+  // The source is the shape plus a shifted copy of it (two components); only the first has a
+  // counterpart. Unit area is taken over the matched component, so the first still matches exactly.
+  const Mesh m = test::spiky_sphere(3);
+  Mesh two;
+  two.V.resize(2 * m.V.rows(), 3);
+  two.V << m.V, (m.V.rowwise() + Eigen::RowVector3d(10, 0, 0));
+  two.F.resize(2 * m.F.rows(), 3);
+  two.F << m.F, (m.F.array() + m.num_vertices()).matrix();
+  const MatchResult r = match(two, test::rigidly_moved(m), {});
+  int first_exact = 0, second_unmatched = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    first_exact += r.map[static_cast<std::size_t>(v)] == v;
+    second_unmatched += r.map[static_cast<std::size_t>(v + m.num_vertices())] < 0;
+  }
+  EXPECT_GE(first_exact, static_cast<int>(0.95 * m.num_vertices()));
+  EXPECT_EQ(second_unmatched, m.num_vertices());
+}
+
+}  // namespace
+}  // namespace reodesic

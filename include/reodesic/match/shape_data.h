@@ -30,8 +30,8 @@ struct ShapeTimes {
 class ShapeData {
  public:
   // Normalises to unit area, builds the graph, Laplacian and spectrum, and samples N points. Several
-  // connected components: sampling starts in the largest one (by vertex count), so the other components
-  // are unreachable from every sample; the matcher leaves their vertices unmatched (or, with
+  // connected components: the largest one (by vertex count) is scaled to unit area and sampled, so the
+  // other components are unreachable from every sample; the matcher leaves their vertices unmatched (or, with
   // --complete, maps them by heat vector alone). Throws InvalidInputError when the largest component
   // has fewer vertices than N or the shape has no area.
   ShapeData(const Mesh& input, const ShapeOptions& options);
