@@ -87,38 +87,46 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
   std::ostringstream csv;
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
          "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
+  int failed = 0;
   for (const Pair& p : pairs) {
-    Mesh source = read_mesh(dir / p.source);
-    const Mesh target = read_mesh(dir / p.target);
-    auto truth = read_truth(dir / p.truth);
-    if (noise) {  // the set's truth is for the clean source: compose it with the perturbation's
-      PerturbResult noisy = perturb(source, *noise);
-      truth = compose_truth(noisy.truth, truth);
-      source = std::move(noisy.mesh);
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const MatchResult r = match(source, target, options);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const EvalResult e = evaluate_map(target, r.map, truth);
-    const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
-    const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
     const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
                              std::filesystem::path(p.target).stem().string();
-    if (rows) {
-      fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
-                 target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
-      std::fflush(stdout);
+    try {
+      Mesh source = read_mesh(dir / p.source);
+      const Mesh target = read_mesh(dir / p.target);
+      auto truth = read_truth(dir / p.truth);
+      if (noise) {  // the set's truth is for the clean source: compose it with the perturbation's
+        PerturbResult noisy = perturb(source, *noise);
+        truth = compose_truth(noisy.truth, truth);
+        source = std::move(noisy.mesh);
+      }
+      const auto start = std::chrono::steady_clock::now();
+      const MatchResult r = match(source, target, options);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const EvalResult e = evaluate_map(target, r.map, truth);
+      const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
+      const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
+      if (rows) {
+        fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
+                   target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
+        std::fflush(stdout);
+      }
+      d_grd.push_back(e.d_grd);
+      unmatched.push_back(e.unmatched_share);
+      seconds.push_back(secs);
+      sparse_d.push_back(ds);
+      refined_d.push_back(dr);
+      const StageTimes& t = r.times;
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                         name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
+                         r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
+    } catch (const Error& e) {
+      // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.
+      ++failed;
+      if (rows) fmt::print("{:<44} failed: {}\n", name, e.what());
     }
-    d_grd.push_back(e.d_grd);
-    unmatched.push_back(e.unmatched_share);
-    seconds.push_back(secs);
-    sparse_d.push_back(ds);
-    refined_d.push_back(dr);
-    const StageTimes& t = r.times;
-    csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
-                       name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
-                       r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
   }
+  if (failed > 0 && rows) fmt::print("{} of {} pairs failed and are left out of the summary\n", failed, pairs.size());
   if (rows) {
     fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "mean", "", "", mean_of(d_grd),
                100 * mean_of(unmatched), mean_of(sparse_d), mean_of(refined_d), mean_of(seconds));
