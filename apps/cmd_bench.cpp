@@ -153,7 +153,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
   static const std::vector<std::pair<std::string, std::vector<std::string>>> configs{
       {"default", {}},
       {"refinement off", {"--no-refine"}},
-      {"flip alleviation off", {"--no-flip", "--orientation-tries", "1"}},
+      {"flip alleviation off", {"--no-flip"}},
       {"reodesic filter off", {"--no-reodesic-filter"}},
       {"HKS filter off", {"--no-hks-filter"}},
       {"consistency filter off", {"--no-consistency"}},

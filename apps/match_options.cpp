@@ -22,7 +22,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
-  app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9)");
+  app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");
   app.add_flag("--no-hks-filter", f.no_hks_filter, "ablation: no HKS descriptor filter (Section 4.8)");
   app.add_flag("--no-consistency", f.no_consistency, "ablation: no consistency filter in the dense map (Section 4.8)");
@@ -38,6 +38,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
 void apply_flags(MatchOptions& o, const MatchFlags& f) {
   o.refine.enabled = !f.no_refine;
   o.symmetry.enabled = !f.no_flip;
+  o.orientation_check = !f.no_flip;  // flip alleviation off: neither flipped initialisations nor the check
   o.sparse.filter.reodesic_filter = !f.no_reodesic_filter;
   o.sparse.filter.hks_filter = !f.no_hks_filter;
   // The same skips in the dense stage (Section 4.8), with its own ratio band.

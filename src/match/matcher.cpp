@@ -92,7 +92,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants ({:.3f} s)", r.brute.size(),
                   r.brute.front().distortion, initial.size() - r.brute.size(), r.times.brute));
 
-  // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6); min D_iso wins.
+  // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
   t0 = Clock::now();
   const SamplePaths PS(*S, o.sparse.path_vertices), PT(*T, o.sparse.path_vertices);
   struct Job {
