@@ -282,6 +282,19 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       if (out.map[static_cast<std::size_t>(v)] >= 0) return;
       float best = std::numeric_limits<float>::infinity();
       int arg = 0;
+      if (raw) {  // the nearest neighbours in anchor-distance space, unfiltered: O(log V), not O(V)
+        std::vector<int> near;
+        space_t->nearest(space_s->point(v), options.neighbours, near);
+        for (int w : near) {
+          const float d = dissimilarity(HS.row(v).data(), HT.row(w).data(), D, best);
+          if (d < best) {
+            best = d;
+            arg = w;
+          }
+        }
+        out.map[static_cast<std::size_t>(v)] = arg;
+        return;
+      }
       for (int w = 0; w < VT; ++w) {
         const float d = dissimilarity(HS.row(v).data(), HT.row(w).data(), D, best);
         if (d < best) {
