@@ -786,17 +786,26 @@ void put_little_endian(fmt::memory_buffer& buf, T value) {
   buf.append(reinterpret_cast<const char*>(bytes), reinterpret_cast<const char*>(bytes) + sizeof(T));
 }
 
-// Formats the file in memory chunks; `{}` prints a double as its shortest exact decimal, so an ASCII
-// file reads back to the same bits.
-void write_off(std::ostream& os, const Mesh& mesh, const std::optional<Eigen::MatrixXd>& colors) {
+// Formatting into memory, handed to the stream in chunks of about 1 MiB.
+struct ChunkedOutput {
+  explicit ChunkedOutput(std::ostream& stream) : os(stream) {}
+  std::ostream& os;
   fmt::memory_buffer buf;
-  auto out = std::back_inserter(buf);
-  auto flush = [&](bool force) {
+  void flush(bool force) {
     if (force || buf.size() > (1u << 20)) {
       os.write(buf.data(), static_cast<std::streamsize>(buf.size()));
       buf.clear();
     }
-  };
+  }
+};
+
+// Formats the file in memory chunks; `{}` prints a double as its shortest exact decimal, so an ASCII
+// file reads back to the same bits.
+void write_off(std::ostream& os, const Mesh& mesh, const std::optional<Eigen::MatrixXd>& colors) {
+  ChunkedOutput chunks{os};
+  fmt::memory_buffer& buf = chunks.buf;
+  auto out = std::back_inserter(buf);
+  auto flush = [&](bool force) { chunks.flush(force); };
   fmt::format_to(out, "{}\n{} {} 0\n", colors ? "COFF" : "OFF", mesh.V.rows(), mesh.F.rows());
   for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
     fmt::format_to(out, "{} {} {}", mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2));
@@ -814,14 +823,10 @@ void write_off(std::ostream& os, const Mesh& mesh, const std::optional<Eigen::Ma
 }
 
 void write_ply(std::ostream& os, const Mesh& mesh, const std::optional<Eigen::MatrixXd>& colors, bool ascii) {
-  fmt::memory_buffer buf;
+  ChunkedOutput chunks{os};
+  fmt::memory_buffer& buf = chunks.buf;
   auto out = std::back_inserter(buf);
-  auto flush = [&](bool force) {
-    if (force || buf.size() > (1u << 20)) {
-      os.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-      buf.clear();
-    }
-  };
+  auto flush = [&](bool force) { chunks.flush(force); };
   // Doubles, so that what is read back is bit-identical to what was written.
   fmt::format_to(out, "ply\nformat {} 1.0\ncomment written by reodesic\nelement vertex {}\n"
                       "property double x\nproperty double y\nproperty double z\n",

@@ -282,8 +282,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                           {"pairs", pairs_json(r.sparse_candidates[k].map)},
                           {"D_iso", r.sparse_candidates[k].distortion},
                           {"D_iso_refined", r.sparse_candidates[k].refined_distortion},
-                          {"D_iso_geodesic", r.sparse_candidates[k].geodesic_distortion},
-                          {"orientation", r.sparse_candidates[k].orientation}});
+                          {"D_iso_geodesic", r.sparse_candidates[k].geodesic_distortion}});
   j["sparse_candidates"] = candidates;
   j["refined"] = {{"pairs", pairs_json(r.refined.map)},
                   {"D_iso", r.refined_distortion},

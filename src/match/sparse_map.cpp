@@ -192,7 +192,6 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
   }
   result.distortion = isometric_distortion(S, T, result.map, triplet, options.distance).total;
   result.geodesic_distortion = isometric_distortion(S, T, result.map, triplet, DistanceKind::Geodesic).total;
-  result.orientation = orientation_agreement(S, T, result.map);
   return result;
 }
 

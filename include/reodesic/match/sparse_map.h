@@ -52,7 +52,6 @@ struct SparseResult {
   double distortion = 0;  // D_iso (Eq. 7) with reodesics through `triplet`
   SparseMap triplet;    // phi_brute3 that produced it
   double geodesic_distortion = 0;  // D_iso with plain geodesics (diagnostic)
-  double orientation = 0;          // orientation_agreement of the map
   double refined_distortion = -1;  // D_iso after trim/recover/refine, if it was refined (matcher)
 };
 
