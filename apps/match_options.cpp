@@ -14,6 +14,11 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--dense-rho", o.dense.filter.rho, "reodesic-ratio threshold of the dense stage (the paper: 0.95, as --rho)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--ratio-slack", o.sparse.filter.ratio_slack_edges, "absolute slack of the ratio filter, in mean edge lengths")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_option("--hks-tolerance", o.sparse.filter.hks_tolerance, "HKS filter: skip when descriptors differ by more (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--dense-hks-tolerance", o.dense.filter.hks_tolerance, "HKS filter of the dense stage (paper: 0.1, as --hks-tolerance)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--polish-sweeps", o.polish.max_sweeps, "most sweeps of the sample polishing (not in the paper)")->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--polish-weight", o.polish.weight_power, "polishing: weight (sigma / (d + sigma))^p towards near samples")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  app.add_option("--polish-radius", o.polish.local_radius, "polishing: sweeps after the first search this many sampling radii around each image")->capture_default_str()->check(CLI::Range(0.0, 1e9));
+  app.add_option("--dense-weight", o.dense.anchor_weight_power, "dense map: weight (sigma / (d + sigma))^p towards near anchors")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--refine-rounds", o.refine.rounds, "trim/recover/refine rounds")->capture_default_str()->check(CLI::Range(0, 100));
   app.add_option("--zeta", o.dense.zeta_fraction, "zeta as a fraction of the largest geodesic distance (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--select-refined", o.select_refined, "best sparse maps refined before the final choice by refined D_iso (1 = paper)")->capture_default_str()->check(CLI::Range(1, 10000));
@@ -25,6 +30,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");
   app.add_flag("--no-hks-filter", f.no_hks_filter, "ablation: no HKS descriptor filter (Section 4.8)");
+  app.add_flag("--no-polish", f.no_polish, "no polishing of the samples before the dense map (the paper has none)");
   app.add_flag("--no-consistency", f.no_consistency, "ablation: no consistency filter in the dense map (Section 4.8)");
   app.add_flag("--plain-geodesics", f.plain_geodesics, "ablation: plain geodesics and geodesic vectors instead of reodesics and heat vectors");
   app.add_flag("--dense-heat", f.dense_heat, "dense map by heat vectors to the anchors (L_inf), the paper's Section 4.7");
@@ -44,7 +50,7 @@ void apply_flags(MatchOptions& o, const MatchFlags& f) {
   // The same skips in the dense stage (Section 4.8), with its own ratio band.
   o.dense.filter.reodesic_filter = o.sparse.filter.reodesic_filter;
   o.dense.filter.hks_filter = o.sparse.filter.hks_filter;
-  o.dense.filter.hks_tolerance = o.sparse.filter.hks_tolerance;
+  o.polish.enabled = !f.no_polish;
   o.dense.filter.ratio_slack_edges = o.sparse.filter.ratio_slack_edges;
   o.dense.consistency_filter = !f.no_consistency;
   o.refine.zeta_fraction = o.dense.zeta_fraction;

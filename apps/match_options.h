@@ -10,6 +10,7 @@ namespace reodesic::cli {
 struct MatchFlags {
   bool no_refine = false, no_flip = false, no_reodesic_filter = false, no_hks_filter = false;
   bool no_consistency = false, plain_geodesics = false, complete = false, dense_geodesic = false, dense_heat = false;
+  bool no_polish = false;
   int threads = 0;
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <cstdlib>
 
 #include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
@@ -62,6 +63,19 @@ float trimmed_l1(const float* a, const float* b, int D, float keep) {
   float m = 0;
   for (int d = 0; d < k; ++d) m += diff[static_cast<std::size_t>(d)];
   return m / static_cast<float>(k);
+}
+
+// Mean absolute difference weighted towards the query's near anchors, w_k = (sigma / (a_k + sigma))^p:
+// a near-isometry changes a geodesic distance in proportion to its length, so a far anchor's distance
+// pins the vertex less precisely than a near one's.
+float weighted_l1(const float* a, const float* b, int D, float sigma, float power) {
+  float sum = 0, wsum = 0;
+  for (int d = 0; d < D; ++d) {
+    const float w = power == 1.0f ? sigma / (a[d] + sigma) : std::pow(sigma / (a[d] + sigma), power);
+    sum += w * std::abs(a[d] - b[d]);
+    wsum += w;
+  }
+  return wsum > 0 ? sum / wsum : 0.0f;
 }
 
 // The reodesic-ratio filter of Eq. (11) in index form: a vertex's geodesic distances to the three
@@ -173,7 +187,10 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
   const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
   const float keep = static_cast<float>(options.trim_keep);
-  auto dissimilarity = [raw, keep](const float* a, const float* b, int D, float bound) {
+  const float sigma = static_cast<float>(S.sampling_radius);
+  const double power = options.anchor_weight_power;
+  auto dissimilarity = [raw, keep, sigma, power](const float* a, const float* b, int D, float bound) {
+    if (raw && power > 0 && keep >= 1) return weighted_l1(a, b, D, sigma, static_cast<float>(power));
     return raw ? trimmed_l1(a, b, D, keep) : linf(a, b, D, bound);
   };
   const int D = static_cast<int>(HS.cols());

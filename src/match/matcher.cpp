@@ -201,11 +201,11 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     return run;
   };
   // Symmetric-flip check (not in the paper): a left-right flip is an isometry of a symmetric body, so
-  // D_iso cannot reject it, but it reverses the surface orientation. If the dense map of the best
-  // finalist reverses the winding of most sample triangles, the next finalists are tried and the
-  // first one that keeps it (or else the one that keeps it best) wins.
+  // D_iso cannot reject it, but it reverses the surface orientation.
   std::size_t chosen = 0;
   DenseRun best_run;
+  // If the dense map of the best finalist reverses the winding of most sample triangles, the next
+  // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
   const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   for (std::size_t k = 0; k < tries; ++k) {
     DenseRun run = dense_for(results[refined_finalists[k].job], refined_finalists[k].refined);
@@ -215,6 +215,24 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
       chosen = k;
     }
     if (best_run.orientation >= o.orientation_threshold) break;
+  }
+  // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
+  // starting from its supplemented robust map, and the dense map is drawn again from the polished
+  // samples, with the winner triplet's targets taken from them.
+  if (o.polish.enabled) {
+    r.polished = polish_samples(*S, *T, best_run.anchors, o.polish);
+    r.orientation_before_polish = best_run.orientation;
+    best_run.anchors = r.polished.map;
+    for (VertexMatch& m : best_run.triplet)
+      for (const VertexMatch& p : best_run.anchors)
+        if (p.source == m.source) m.target = p.target;
+    std::vector<int> triplet_targets;
+    for (const VertexMatch& m : best_run.triplet) triplet_targets.push_back(m.target);
+    T->ensure_rows(triplet_targets);
+    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
+    best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
+    say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps", r.polished.map.size(),
+                    r.polished.distortion / T->mean_edge, r.polished.sweeps));
   }
   const Finalist& winner = refined_finalists[chosen];
   r.refined = winner.refined;
@@ -290,6 +308,11 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                   {"recovered", r.refined.recovered},
                   {"confident", r.refined.confident}};
   j["robust"] = {{"pairs", pairs_json(r.refined.robust)}};
+  j["polished"] = {{"pairs", pairs_json(r.polished.map)},
+                   {"distortion", r.polished.distortion},
+                   {"residual", r.polished.residual},
+                   {"sweeps", r.polished.sweeps},
+                   {"moved_last_sweep", r.polished.moved_last}};
   j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};
   j["dense"] = {{"source_vertices", r.source_vertices},

@@ -130,7 +130,7 @@ TEST(Matcher, RealScapePairWithinBound) {
   const MatchResult r = match(source, target, {});
   const EvalResult e = evaluate_map(target, r.map, truth);
   EXPECT_LT(e.unmatched_share, 0.05);
-  EXPECT_LT(e.d_grd, 3.0);  // the paper's SCAPE mean is 1.13; this pair is an easy one
+  EXPECT_LT(e.d_grd, 2.3);  // 1.88 with the polished samples, 2.66 without; the paper's SCAPE mean is 1.13
 }
 
 }  // namespace

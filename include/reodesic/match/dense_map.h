@@ -21,10 +21,16 @@ struct DenseOptions {
   // The same skips as in the sparse stage (Section 4.8), but a looser ratio band: 0.8 instead of 0.95,
   // because the winner triplet's targets are samples up to half a sampling radius off their true
   // images (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8; NOTES.md).
-  FilterOptions filter{.rho = 0.8};
+  // The HKS tolerance is looser too, 0.2 instead of 0.1: on pairs far from isometric the HKS of the
+  // right vertex drifts (SCAPE 002->007: 16 % unmatched at 0.1, 6 % at 0.2, the same D_grd); on all
+  // of SCAPE unmatched 7.1 % -> 3.9 %, mean D_grd 18.07 -> 18.34 (NOTES.md).
+  FilterOptions filter{.rho = 0.8, .hks_tolerance = 0.2};
   // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
   DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
   int neighbours = 48;              // AnchorDistances: candidates from the 48 nearest in anchor-distance space
+  // AnchorDistances: weights (sigma / (d + sigma))^p towards the query's near anchors (as in polish.h);
+  // SCAPE 000->001 with polished samples: D_grd 1.94 / 1.80 / 1.76 at p = 1 / 2 / 3 (NOTES.md).
+  double anchor_weight_power = 2.0;
   double trim_keep = 1.0;           // AnchorDistances: mean over the closest share of the anchors (1 = all)
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape

@@ -11,6 +11,7 @@
 #include "reodesic/core/mesh.h"
 #include "reodesic/match/brute_force.h"
 #include "reodesic/match/dense_map.h"
+#include "reodesic/match/polish.h"
 #include "reodesic/match/refine.h"
 #include "reodesic/match/shape_data.h"
 #include "reodesic/match/sparse_map.h"
@@ -31,6 +32,7 @@ struct MatchOptions {
   SymmetryOptions symmetry;       // flip alleviation (Section 4.9)
   SparseOptions sparse;           // U = 10, filters (Section 4.8)
   RefineOptions refine;           // Section 4.6.2
+  PolishOptions polish;           // not in the paper: the samples polished against each other (polish.h)
   DenseOptions dense;             // Sections 4.7-4.8
   bool reodesics = true;          // false: plain geodesics everywhere (Table 2 "Pure geo.")
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
@@ -67,9 +69,11 @@ struct MatchResult {
   RefineResult refined;                 // after trim/recover/refine, with the final phi_robust
   double refined_distortion = 0;        // D_iso of the refined map (through the winner triplet)
   SparseMap dense_triplet;              // the winner triplet as used by the dense filters (refined)
-  SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept)
+  SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept), or the polished samples
+  PolishResult polished;                // the winner's polished samples (empty when polishing is off)
   DenseResult dense;
-  double orientation = 0;               // orientation agreement of the dense map at the samples
+  double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
+  double orientation_before_polish = 0;
   std::vector<double> heat_times;
   StageTimes times;
   int source_vertices = 0, target_vertices = 0;

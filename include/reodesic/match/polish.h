@@ -1,0 +1,42 @@
+#pragma once
+// Polishing the farthest-point samples' images (not in the paper): once a map is roughly right, every
+// sample's image is re-placed at the target vertex whose geodesic distances to the images of all the
+// other samples best agree with the source's distances (L1, the whole target searched), all samples at
+// once and repeated until none moves. With N = 50 samples spread over the shape each image is pinned
+// by 49 distances, so the images settle within about an edge of the truth where the refined sparse map
+// of Section 4.6.2 (pinned by the triplet and a dozen matches) stays 2-8 edges off (NOTES.md). The
+// polished distortion also ranks the candidate maps: a wrong map (limbs swapped) cannot be polished
+// into agreement, a right one can.
+#include <vector>
+
+#include "reodesic/match/correspondence.h"
+
+namespace reodesic {
+
+struct PolishOptions {
+  bool enabled = true;
+  int max_sweeps = 10;   // Jacobi sweeps; stops earlier once no image moves
+  // Pair weights (sigma / (g_S(s_i, s_j) + sigma))^p, sigma the sampling radius: a near-isometry
+  // changes a distance in proportion to its length, so near samples pin an image more precisely.
+  // SCAPE 000->001: sample error 1.93 / 1.62 / 1.32 edges at p = 0 / 1 / 2 (NOTES.md).
+  double weight_power = 2.0;
+  // Sweeps after the first search the geodesic ball of this many target sampling radii around each
+  // image (the first searches the whole target).
+  double local_radius = 2.0;  // SCAPE 002->003: D_grd 7.32 at 1, 5.06 at 2 and with the whole target
+};
+
+struct PolishResult {
+  SparseMap map;               // one match per source sample (sample order), polished
+  double distortion = 0;       // mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over sample pairs, unit-area units
+  double objective = 0;        // the weighted distortion the sweeps minimise
+  std::vector<double> residual;  // per sample: mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j
+  int sweeps = 0;
+  int moved_last = 0;          // images that moved in the last sweep (0: converged)
+};
+
+// `start`: matches whose targets have distance rows on T (a robust map: the refined sparse map's
+// anchors). The samples' first images are the Eq. (10) optimum (L1) against `start`, then the sweeps
+// polish them against each other. Leaves distance rows on T for every final image.
+PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options);
+
+}  // namespace reodesic

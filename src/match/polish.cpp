@@ -1,0 +1,170 @@
+#include "reodesic/match/polish.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <tbb/parallel_for.h>
+
+namespace reodesic {
+namespace {
+
+constexpr float kFar = 1.0f;  // an unreachable pair costs a unit-area length (like Eq. 8's penalty)
+
+// Geodesic rows on T from the current images, as floats, computed once per vertex and dropped when no
+// image sits there any more (a 60K-vertex shape: 50 rows are 12 MB).
+class RowCache {
+ public:
+  explicit RowCache(const ShapeData& T) : T_(T) {}
+  void keep_only(const std::vector<int>& vertices) {
+    std::vector<int> missing;
+    for (int v : vertices)
+      if (!rows_.count(v)) missing.push_back(v);
+    std::sort(missing.begin(), missing.end());
+    missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+    std::vector<std::vector<float>> fresh(missing.size());
+    tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
+      const std::vector<double> d = dijkstra(T_.graph, missing[k]);
+      fresh[k].resize(d.size());
+      for (std::size_t v = 0; v < d.size(); ++v) fresh[k][v] = std::isfinite(d[v]) ? static_cast<float>(d[v]) : kInf;
+    });
+    for (std::size_t k = 0; k < missing.size(); ++k) rows_.emplace(missing[k], std::move(fresh[k]));
+    std::erase_if(rows_, [&](const auto& kv) { return std::find(vertices.begin(), vertices.end(), kv.first) == vertices.end(); });
+  }
+  const float* row(int v) const { return rows_.at(v).data(); }
+  static constexpr float kInf = std::numeric_limits<float>::infinity();
+
+ private:
+  const ShapeData& T_;
+  std::map<int, std::vector<float>> rows_;
+};
+
+float gap(float s, float t) { return std::isfinite(t) ? std::abs(s - t) : kFar; }
+
+// argmin over every target vertex of sum_k |want[k] - rows[k][v]|, with early exit per vertex.
+// `within`: if given, only the vertices v with within[v] <= radius are tried.
+int best_vertex(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
+                const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0) {
+  int best = -1;
+  float best_cost = std::numeric_limits<float>::infinity();
+  const std::size_t K = want.size();
+  for (int v = 0; v < VT; ++v) {
+    if (within && !(within[v] <= radius)) continue;
+    float cost = 0;
+    if (weight)
+      for (std::size_t k = 0; k < K && cost < best_cost; ++k) cost += (*weight)[k] * gap(want[k], rows[k][v]);
+    else
+      for (std::size_t k = 0; k < K && cost < best_cost; ++k) cost += gap(want[k], rows[k][v]);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = v;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options) {
+  const int N = S.num_samples(), VT = T.num_vertices();
+  PolishResult out;
+  // g_S between samples.
+  std::vector<float> gs(static_cast<std::size_t>(N) * N);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) gs[static_cast<std::size_t>(i) * N + j] = static_cast<float>(S.samples.dist(i, S.sample_vertex(j)));
+
+  // First images: Eq. (10) with L1 against the start map, over the whole target.
+  std::vector<int> image(static_cast<std::size_t>(N), 0);
+  {
+    std::vector<const double*> rows_d;
+    for (const VertexMatch& m : start) rows_d.push_back(T.row(m.target));
+    std::vector<std::vector<float>> rows_f(start.size(), std::vector<float>(static_cast<std::size_t>(VT)));
+    tbb::parallel_for(std::size_t{0}, start.size(), [&](std::size_t k) {
+      for (int v = 0; v < VT; ++v) rows_f[k][static_cast<std::size_t>(v)] = std::isfinite(rows_d[k][v]) ? static_cast<float>(rows_d[k][v]) : RowCache::kInf;
+    });
+    std::vector<const float*> rows;
+    for (const auto& r : rows_f) rows.push_back(r.data());
+    tbb::parallel_for(0, N, [&](int i) {
+      std::vector<float> want;
+      for (const VertexMatch& m : start) want.push_back(static_cast<float>(S.g(m.source, S.sample_vertex(i))));
+      image[static_cast<std::size_t>(i)] = std::max(0, best_vertex(VT, want, rows));
+    });
+  }
+
+  const double wpow = options.weight_power;
+  const float sigma = static_cast<float>(S.sampling_radius);
+  auto weight_of = [&](float d) { return static_cast<float>(std::pow(sigma / (d + sigma), wpow)); };
+  const float local_radius = static_cast<float>(options.local_radius * T.sampling_radius);
+  RowCache cache(T);
+  auto distortion_of = [&](const std::vector<int>& img, std::vector<double>& residual) {
+    residual.assign(static_cast<std::size_t>(N), 0.0);
+    double total = 0;
+    for (int i = 0; i < N; ++i) {
+      const float* row = cache.row(img[static_cast<std::size_t>(i)]);
+      double sum = 0;
+      for (int j = 0; j < N; ++j)
+        if (j != i) sum += weight_of(gs[static_cast<std::size_t>(i) * N + j]) * gap(gs[static_cast<std::size_t>(i) * N + j], row[img[static_cast<std::size_t>(j)]]);
+      residual[static_cast<std::size_t>(i)] = sum / std::max(1, N - 1);
+      total += residual[static_cast<std::size_t>(i)];
+    }
+    return total / std::max(1, N);
+  };
+
+  cache.keep_only(image);
+  std::vector<double> residual;
+  double current = distortion_of(image, residual);
+  std::vector<int> best_image = image;
+  std::vector<double> best_residual = residual;
+  double best = current;
+  for (int sweep = 0; options.enabled && sweep < options.max_sweeps; ++sweep) {
+    // Jacobi: every image moves against the others' positions of the previous sweep (deterministic
+    // under any thread count).
+    std::vector<int> next(image.size());
+    tbb::parallel_for(0, N, [&](int i) {
+      std::vector<float> want, weight;
+      std::vector<const float*> rows;
+      for (int j = 0; j < N; ++j)
+        if (j != i) {
+          want.push_back(gs[static_cast<std::size_t>(i) * N + j]);
+          weight.push_back(weight_of(want.back()));
+          rows.push_back(cache.row(image[static_cast<std::size_t>(j)]));
+        }
+      // The first sweep searches the whole target (an image may be far off); later ones the geodesic
+      // ball of `local_radius` around the current image, which is where a converging image moves.
+      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight)
+                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius);
+      next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
+    });
+    int moved = 0;
+    for (int i = 0; i < N; ++i) moved += next[static_cast<std::size_t>(i)] != image[static_cast<std::size_t>(i)];
+    image = std::move(next);
+    out.sweeps = sweep + 1;
+    out.moved_last = moved;
+    if (moved == 0) break;
+    cache.keep_only(image);
+    current = distortion_of(image, residual);
+    if (current < best) {  // Jacobi moves can overshoot together; keep the best configuration seen
+      best = current;
+      best_image = image;
+      best_residual = residual;
+    }
+  }
+  cache.keep_only(best_image);
+  for (int i = 0; i < N; ++i) out.map.push_back({S.sample_vertex(i), best_image[static_cast<std::size_t>(i)], 0});
+  {
+    double plain = 0;
+    for (int i = 0; i < N; ++i) {
+      const float* row = cache.row(best_image[static_cast<std::size_t>(i)]);
+      for (int j = 0; j < N; ++j)
+        if (j != i) plain += gap(gs[static_cast<std::size_t>(i) * N + j], row[best_image[static_cast<std::size_t>(j)]]);
+    }
+    out.distortion = plain / std::max(1, N * (N - 1));
+    out.objective = best;
+  }
+  out.residual = std::move(best_residual);
+  T.ensure_rows(best_image);
+  return out;
+}
+
+}  // namespace reodesic
