@@ -19,6 +19,7 @@
 #include "reodesic/io/atomic_file.h"
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/noise/perturb.h"
+#include "reodesic/viz/curve_plot.h"
 
 namespace reodesic::cli {
 namespace {
@@ -70,6 +71,11 @@ double sparse_d_grd(const Mesh& target, int source_vertices, const SparseMap& ma
 
 struct SetSummary {
   double mean_d_grd = 0, median_d_grd = 0, mean_unmatched = 0, mean_seconds = 0;
+  // Share of pairs whose dense map reverses the orientation at the samples (agreement < 0.5): the
+  // symmetric flips of the paper's Table 2 "% flips", measured without symmetry files (the sets here
+  // have none); it also counts front-back reversals, which are no symmetry of the truth.
+  double reversed_share = 0;
+  std::vector<double> thresholds, curve;  // the set's error-fraction curve: the mean over its pairs
   std::string csv;
 };
 
@@ -83,10 +89,12 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
   if (rows)
     fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
                "sparse", "refined", "seconds");
-  std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d;
+  std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d, reversed;
+  std::vector<std::vector<double>> curves;
+  std::vector<double> thresholds;
   std::ostringstream csv;
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
-         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense\n";
+         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense,orientation\n";
   int failed = 0;
   for (const Pair& p : pairs) {
     const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
@@ -116,10 +124,14 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       seconds.push_back(secs);
       sparse_d.push_back(ds);
       refined_d.push_back(dr);
+      reversed.push_back(r.orientation < 0.5 ? 1.0 : 0.0);
+      curves.push_back(e.fractions);
+      thresholds = e.thresholds;
       const StageTimes& t = r.times;
-      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
                          name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
-                         r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense);
+                         r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense,
+                         r.orientation);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.
       ++failed;
@@ -133,7 +145,8 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
     fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
                100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
   }
-  return {mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), csv.str()};
+  return {mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), mean_of(reversed), thresholds,
+          mean_curve(curves), csv.str()};
 }
 
 // Parses match options (as after `--`) on top of defaults.
@@ -166,11 +179,29 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
   return configs;
 }
 
+// PREFIX.csv (threshold and one column per series) and PREFIX.svg, each written atomically.
+void write_curves(const std::string& prefix, const std::string& title, const std::vector<double>& thresholds,
+                  const std::vector<CurveSeries>& series) {
+  if (thresholds.empty()) return;  // every pair failed: nothing to draw
+  write_file_atomically(prefix + ".csv", [&](std::ostream& out) {
+    out << "threshold";
+    for (const CurveSeries& s : series) out << "," << s.name;
+    out << "\n";
+    for (std::size_t i = 0; i < thresholds.size(); ++i) {
+      out << fmt::format("{:.4f}", thresholds[i]);
+      for (const CurveSeries& s : series) out << fmt::format(",{:.5f}", s.fractions[i]);
+      out << "\n";
+    }
+  });
+  const std::string svg = error_fraction_svg(title, thresholds, series);
+  write_file_atomically(prefix + ".svg", [&](std::ostream& out) { out << svg; });
+}
+
 }  // namespace
 
 void register_bench(CLI::App& app) {
   struct Args {
-    std::string set, out, perturb;
+    std::string set, out, perturb, curves;
     std::vector<std::string> extra;
     int limit = 0;
     bool complete = false, ablation = false;
@@ -183,6 +214,7 @@ void register_bench(CLI::App& app) {
   sub->add_option("--limit", args->limit, "only the first K pairs")->check(CLI::NonNegativeNumber);
   sub->add_flag("--complete", args->complete, "match every vertex");
   sub->add_option("--perturb", args->perturb, "add noise to every source: tunnels=K,glue=K,seed=S (see `reodesic perturb`)");
+  sub->add_option("--curves", args->curves, "write the set's mean error-fraction curve (one per configuration with --ablation) to PREFIX.csv and PREFIX.svg");
   sub->add_flag("--ablation", args->ablation, "the paper's Table 2: every configuration over the set, one summary row each");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
@@ -196,17 +228,24 @@ void register_bench(CLI::App& app) {
         args->perturb.empty() ? std::nullopt : std::optional(parse_perturb_spec(args->perturb));
 
     const std::filesystem::path dir(args->set);
+    const std::string set_name = (dir.filename().empty() ? dir.parent_path() : dir).filename().string();
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
     if (!args->ablation) {
       const SetSummary summary = run_set(dir, pairs, options, noise, true);
       if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << summary.csv; });
+      if (!args->curves.empty())
+        write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : ""), summary.thresholds,
+                     {{"default", summary.curve}});
       return;
     }
-    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9}\n", "configuration", "mean D_grd", "median", "unmatched", "seconds");
+    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9} {:>9}\n", "configuration", "mean D_grd", "median", "unmatched", "reversed",
+               "seconds");
     std::ostringstream csv;
-    csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,mean_seconds\n";
+    csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,reversed_share,mean_seconds\n";
+    std::vector<CurveSeries> series;
+    std::vector<double> thresholds;
     for (const auto& [name, words] : ablation_configurations()) {
       MatchOptions o;
       MatchFlags f;
@@ -216,13 +255,20 @@ void register_bench(CLI::App& app) {
       f.complete = f.complete || args->complete;
       apply_flags(o, f);
       const SetSummary summary = run_set(dir, pairs, o, noise, false);
-      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>9.2f}\n", name, summary.mean_d_grd, summary.median_d_grd,
-                 100 * summary.mean_unmatched, summary.mean_seconds);
+      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>8.0f}% {:>9.2f}\n", name, summary.mean_d_grd,
+                 summary.median_d_grd, 100 * summary.mean_unmatched, 100 * summary.reversed_share, summary.mean_seconds);
       std::fflush(stdout);
-      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.3f}\n", name, summary.mean_d_grd, summary.median_d_grd,
-                         summary.mean_unmatched, summary.mean_seconds);
+      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", name, summary.mean_d_grd, summary.median_d_grd,
+                         summary.mean_unmatched, summary.reversed_share, summary.mean_seconds);
+      if (!summary.thresholds.empty()) {
+        thresholds = summary.thresholds;
+        series.push_back({name, summary.curve});
+      }
     }
     if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << csv.str(); });
+    if (!args->curves.empty())
+      write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : "") + ": ablation",
+                   thresholds, series);
   });
 }
 

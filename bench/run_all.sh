@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Every set in ../shared/data through `reodesic bench`, then the ablation (the paper's Table 2) on scape,
+# scape with 3 tunnels and topkids. Per-pair CSVs, error-fraction curves (CSV + SVG) and the printed
+# tables go to OUT (default build/results). Takes about an hour on 2 cores.
+#   bench/run_all.sh [OUT] [sets...]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out=${1:-build/results}
+shift || true
+data=../shared/data
+sets=("$@")
+[ ${#sets[@]} -gt 0 ] || sets=(scape tosca faust topkids shrec19 shortcut faust-remeshed tosca-remeshed kids topkids-highres lion-cat)
+mkdir -p "$out"
+for s in "${sets[@]}"; do
+  [ "$s" = ablation ] && continue
+  echo "== $s"
+  build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" | tee "$out/$s.txt"
+done
+scapet="tunnels=3,seed=1,gap=40"
+echo "== scape with tunnels ($scapet)"
+build/reodesic bench "$data/scape" --perturb "$scapet" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
+for s in scape topkids; do
+  echo "== ablation $s"
+  build/reodesic bench "$data/$s" --ablation --out "$out/ablation-$s.csv" --curves "$out/ablation-$s" | tee "$out/ablation-$s.txt"
+done
+echo "== ablation scape with tunnels"
+build/reodesic bench "$data/scape" --perturb "$scapet" --ablation --out "$out/ablation-scape-tunnels.csv" --curves "$out/ablation-scape-tunnels" | tee "$out/ablation-scape-tunnels.txt"
