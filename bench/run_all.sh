@@ -16,7 +16,8 @@ for s in "${sets[@]}"; do
   echo "== $s"
   build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" | tee "$out/$s.txt"
 done
-scapet="tunnels=3,seed=1,gap=40"
+# Site rules loosened so that every SCAPE source gets three tunnels (the defaults give 6 of 12).
+scapet="tunnels=3,seed=1,gap=40,ratio=2.5"
 echo "== scape with tunnels ($scapet)"
 build/reodesic bench "$data/scape" --perturb "$scapet" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
 for s in scape topkids; do
