@@ -6,23 +6,10 @@
 #include <fmt/core.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/viz/html_report.h"
 
 namespace reodesic {
 namespace {
-
-std::string escape_xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // Distinguishable colours (Okabe-Ito, then Tableau), cycled; every fourth series also dashed.
 const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9",
@@ -61,7 +48,7 @@ std::string error_fraction_svg(const std::string& title, const std::vector<doubl
       "font-family=\"Helvetica, Arial, sans-serif\" font-size=\"13\">\n"
       "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       "<text x=\"{}\" y=\"26\" font-size=\"16\" font-weight=\"bold\">{}</text>\n",
-      W, H, W, H, left, escape_xml(title));
+      W, H, W, H, left, escape_html(title));
   // Grid and ticks: x every 0.05, y every 0.1.
   for (int k = 0; k <= 10; ++k) {
     const double f = k / 10.0;
@@ -89,7 +76,7 @@ std::string error_fraction_svg(const std::string& title, const std::vector<doubl
     const double ly = top + 8 + 20.0 * static_cast<double>(s);
     svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"{}\" stroke-width=\"2\"{}/>\n",
                        left + pw + 14, ly, left + pw + 40, ly, colour, dash);
-    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", left + pw + 46, ly + 4, escape_xml(series[s].name));
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", left + pw + 46, ly + 4, escape_html(series[s].name));
   }
   svg += "</svg>\n";
   return svg;

@@ -78,20 +78,6 @@ std::string escape_for_script(std::string text) {
   return text;
 }
 
-std::string escape_html(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    switch (ch) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
-    }
-  }
-  return out;
-}
-
 constexpr std::string_view kStyle = R"css(
 html, body { margin: 0; height: 100%; overflow: hidden; background: #f4f4f2; font: 13px sans-serif; color: #222; }
 canvas { position: absolute; left: 0; top: 0; display: block; }
@@ -109,6 +95,21 @@ canvas { position: absolute; left: 0; top: 0; display: block; }
 )css";
 
 }  // namespace
+
+std::string escape_html(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    switch (ch) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
 
 Eigen::MatrixXd position_colours(const Mesh& mesh) {
   Eigen::MatrixXd colours = Eigen::MatrixXd::Constant(mesh.num_vertices(), 3, 0.5);

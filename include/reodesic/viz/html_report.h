@@ -21,6 +21,9 @@ namespace reodesic {
 // #V by 3 colours in [0, 1] that vary smoothly with position: each coordinate, centred on the
 // bounding box and divided by its half extent, becomes one channel (x -> red, y -> green, z -> blue).
 // A flat axis (zero extent) gives 0.5 on its channel.
+// Text for HTML or SVG markup: & < > " as entities.
+std::string escape_html(const std::string& text);
+
 Eigen::MatrixXd position_colours(const Mesh& mesh);
 
 // Colour transfer through `map` (per source vertex: its target vertex or -1). Target vertex t takes
