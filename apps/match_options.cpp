@@ -5,6 +5,10 @@ namespace reodesic::cli {
 void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("-N,--samples", o.shape.num_samples, "farthest-point samples per shape (paper: 50)")->capture_default_str()->check(CLI::Range(5, 2000));
   app.add_option("-M,--extremities", o.brute.num_extremities, "extremities in the brute-force map (paper: 5; 7 for many extremities)")->capture_default_str()->check(CLI::Range(3, 9));
+  app.add_option("--spare-extremities", o.spare_count, "with --spare-when: extremities also matched into the first M + K samples of the other shape")->capture_default_str()->check(CLI::Range(0, 4));
+  app.add_option("--spare-when", o.spare_extremities, "when to use the spare extremities: never (the paper), topology (the Euler characteristics differ), always")
+      ->capture_default_str()
+      ->transform(CLI::CheckedTransformer(std::map<std::string, SpareExtremities>{{"never", SpareExtremities::Never}, {"topology", SpareExtremities::WhenTopologyDiffers}, {"always", SpareExtremities::Always}}, CLI::ignore_case));
   app.add_option("-U,--path-vertices", o.sparse.path_vertices, "vertices per augmented path (paper: 10)")->capture_default_str()->check(CLI::Range(2, 100));
   app.add_option("-E,--eigenpairs", o.shape.spectrum.num_eigenpairs, "Laplacian eigenpairs for heat kernels (paper: 15)")->capture_default_str()->check(CLI::Range(2, 500));
   app.add_option("-c,--initialisations", o.brute.keep, "brute-force maps tried as initialisations (paper: 12)")->capture_default_str()->check(CLI::Range(1, 5040));
@@ -23,6 +27,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--zeta", o.dense.zeta_fraction, "zeta as a fraction of the largest geodesic distance (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--select-refined", o.select_refined, "best sparse maps refined before the final choice by refined D_iso (1 = paper)")->capture_default_str()->check(CLI::Range(1, 10000));
   app.add_option("--select-geodesic", o.select_by_geodesic_distortion, "rank sparse maps by plain-geodesic D_iso (false: by reodesic D_iso, the paper's)")->capture_default_str();
+  app.add_option("--order-refined", o.order_finalists_by_refined_distortion, "order the refined finalists by refined D_iso (false: keep the sparse ranking)")->capture_default_str();
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
 
 namespace reodesic {
@@ -73,6 +74,11 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
 
   // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
   auto t0 = Clock::now();
+  const bool topology_differs = mesh_info(source).euler_characteristic != mesh_info(target).euler_characteristic;
+  const bool spare = o.spare_extremities == SpareExtremities::Always ||
+                     (o.spare_extremities == SpareExtremities::WhenTopologyDiffers && topology_differs);
+  o.brute.spare_extremities = spare ? o.spare_count : 0;
+  r.spare_extremities = o.brute.spare_extremities;
   r.brute = brute_force_maps(*S, *T, o.brute);
   std::vector<SparseMap> initial;
   for (std::size_t c = 0; c < r.brute.size(); ++c) {
@@ -89,8 +95,9 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     }
   }
   r.times.brute = since(t0);
-  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants ({:.3f} s)", r.brute.size(),
-                  r.brute.front().distortion, initial.size() - r.brute.size(), r.times.brute));
+  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities ({:.3f} s)",
+                  r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
+                  r.times.brute));
 
   // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
   t0 = Clock::now();
@@ -149,8 +156,9 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     results[f].refined_distortion = score;
     refined_finalists.push_back({f, std::move(refined_f), score});
   }
-  std::stable_sort(refined_finalists.begin(), refined_finalists.end(),
-                   [](const Finalist& a, const Finalist& b) { return a.score < b.score; });
+  if (o.order_finalists_by_refined_distortion)
+    std::stable_sort(refined_finalists.begin(), refined_finalists.end(),
+                     [](const Finalist& a, const Finalist& b) { return a.score < b.score; });
   r.times.refine = since(t0);
   say(fmt::format("refine: {} finalists refined, best refined D_iso {:.3g} ({:.2f} s)", refined_finalists.size(),
                   refined_finalists.front().score, r.times.refine));
@@ -267,6 +275,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"E", o.shape.spectrum.num_eigenpairs},
       {"M", o.brute.num_extremities},
       {"c", o.brute.keep},
+      {"spare_extremities", r.spare_extremities},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
       {"rho", o.sparse.filter.rho},

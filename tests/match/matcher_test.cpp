@@ -178,3 +178,57 @@ TEST(Matcher, SecondComponentStaysUnmatchedAndTheFirstIsExact) {
 
 }  // namespace
 }  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(BruteForce, SpareExtremitiesAddEveryInjectionAndKeepTheAnswer) {
+  const Mesh m = test::spiky_sphere(4);
+  ShapeData S(m, {}), T(m, {});
+  BruteForceOptions all;
+  all.keep = 100000;
+  const std::size_t plain = brute_force_maps(S, T, all).size();
+  EXPECT_EQ(plain, 120u);  // 5!
+  all.spare_extremities = 2;
+  const std::vector<ScoredMap> maps = brute_force_maps(S, T, all);
+  // 7!/2! injections of the 5 source extremities into 7 target samples, and as many the other way,
+  // less the 5! bijections counted twice.
+  EXPECT_EQ(maps.size(), 2u * 2520u - 120u);
+  for (const ScoredMap& x : maps)
+    for (std::size_t k = 1; k < x.map.size(); ++k)
+      EXPECT_LT(S.sample_row(x.map[k - 1].source), S.sample_row(x.map[k].source));  // in source sample order
+  // The identity is still the best map (its D_iso is 0).
+  for (const VertexMatch& x : maps.front().map) EXPECT_EQ(x.source, x.target);
+  EXPECT_NEAR(maps.front().distortion, 0.0, 1e-20);
+}
+
+}  // namespace
+}  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
+  // The hand-to-hip tunnel makes the left hand less extreme: on the tunnel shape it drops out of the
+  // first five farthest-point samples and no permutation of the five has three right matches. With two
+  // spare extremities on each side the brute force finds the right map again.
+  FigureOptions options;
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  options.tunnel = true;
+  const Mesh tunnel = articulated_figure(options);
+  std::vector<std::pair<int, int>> truth;
+  for (int v : referenced_vertices(tunnel))
+    if (v < bent.num_vertices()) truth.emplace_back(v, v);
+  MatchOptions o;
+  o.spare_extremities = SpareExtremities::Always;
+  o.order_finalists_by_refined_distortion = false;
+  const MatchResult r = match(tunnel, bent, o);
+  EXPECT_EQ(r.spare_extremities, 2);
+  const EvalResult e = evaluate_map(bent, r.map, truth);
+  EXPECT_LT(e.d_grd, 5.0);  // 3.6 measured; 32.7 with the paper's brute force (NOTES.md section 16)
+  EXPECT_LT(e.unmatched_share, 0.05);
+}
+
+}  // namespace
+}  // namespace reodesic

@@ -25,6 +25,13 @@ struct HeatTimeOptions {
   std::vector<double> times;  // explicit times (unit-area units) override the two above
 };
 
+// When the brute force also tries the spare extremities (BruteForceOptions::spare_extremities).
+enum class SpareExtremities {
+  Never,                  // the paper: M! permutations of the first M samples
+  WhenTopologyDiffers,    // only when the two meshes' Euler characteristics differ (a tunnel or glue)
+  Always,
+};
+
 struct MatchOptions {
   ShapeOptions shape;             // N = 50 samples, E = 15 eigenpairs
   HeatTimeOptions heat;
@@ -35,6 +42,11 @@ struct MatchOptions {
   PolishOptions polish;           // not in the paper: the samples polished against each other (polish.h)
   DenseOptions dense;             // Sections 4.7-4.8
   bool reodesics = true;          // false: plain geodesics everywhere (Table 2 "Pure geo.")
+  // Off by default (the paper's brute force): they make SCAPE with 3 tunnels better (mean D_grd 51.9 ->
+  // 43.6) but TOPKIDS worse (28.6 -> 45.8) and clean SCAPE much worse when always on (18.3 -> 35.3):
+  // more initialisations, more wrong ones that win on D_iso (NOTES.md section 16).
+  SpareExtremities spare_extremities = SpareExtremities::Never;
+  int spare_count = 2;            // how many spare extremities when they are used
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
   // can have a tiny mean distortion by chance. Not in the paper.
   int min_sparse_matches = 25;
@@ -44,6 +56,8 @@ struct MatchOptions {
   // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
   // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
   bool select_by_geodesic_distortion = true;
+  // Order the refined finalists by refined D_iso before the flip check (else keep the sparse ranking).
+  bool order_finalists_by_refined_distortion = true;
   // Refine the winner triplet's targets before the dense filters use it (see the matcher's stage 5).
   bool refine_dense_triplet = true;
   // Symmetric-flip check by orientation (see the matcher's stage 5): how many refined finalists may be
@@ -61,6 +75,7 @@ struct StageTimes {
 struct MatchResult {
   std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
+  int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int winner_candidate = -1;            // which initialisation produced the sparse map
   std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order
