@@ -28,6 +28,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--select-refined", o.select_refined, "best sparse maps refined before the final choice by refined D_iso (1 = paper)")->capture_default_str()->check(CLI::Range(1, 10000));
   app.add_option("--select-geodesic", o.select_by_geodesic_distortion, "rank sparse maps by plain-geodesic D_iso (false: by reodesic D_iso, the paper's)")->capture_default_str();
   app.add_option("--order-refined", o.order_finalists_by_refined_distortion, "order the refined finalists by refined D_iso (false: keep the sparse ranking)")->capture_default_str();
+  app.add_option("--diverse-finalists", o.diverse_finalists, "refined finalists from different initialisations (the best sparse map of each)")->capture_default_str();
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -138,10 +138,19 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   // refines only its D_iso winner; select_refined = 1 is that).
   t0 = Clock::now();
   std::vector<std::size_t> finalists;
+  std::vector<char> init_taken(initial.size(), 0);
   for (std::size_t j : order) {
     if (static_cast<int>(finalists.size()) >= std::max(1, o.select_refined)) break;
     bool repeat = false;  // identical maps from different initialisations are refined once
     for (std::size_t f : finalists) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+    // Diverse finalists: the best map of each initialisation only, so that one wrong initialisation's
+    // triplets cannot fill every place.
+    if (o.diverse_finalists) {
+      const auto init = static_cast<std::size_t>(jobs[j].candidate);
+      if (init_taken[init] || results[j].map.size() < min_size) continue;
+      for (std::size_t f : finalists) repeat |= results[f].map == results[j].map;
+      if (!repeat) init_taken[init] = 1;
+    }
     if (!repeat) finalists.push_back(j);
   }
   struct Finalist {

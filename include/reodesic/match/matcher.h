@@ -53,6 +53,8 @@ struct MatchOptions {
   // The best sparse maps by D_iso that are refined before the final choice, by refined D_iso (1 = the
   // paper: refine the D_iso winner only). Not in the paper; see the matcher's stage 4.
   int select_refined = 6;
+  // Finalists from different initialisations (the best sparse map of each), not the best maps overall.
+  bool diverse_finalists = false;
   // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
   // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
   bool select_by_geodesic_distortion = true;
