@@ -339,7 +339,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"no_candidate", r.dense.no_candidate},
                 {"inconsistent", r.dense.inconsistent},
                 {"mean_candidates", r.dense.mean_candidates},
-                {"orientation_agreement", r.orientation}};
+                {"orientation_agreement", r.orientation},
+                {"orientation_agreement_before_polish", r.orientation_before_polish}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};
