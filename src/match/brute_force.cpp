@@ -40,14 +40,14 @@ std::vector<ScoredMap> brute_force_maps(const ShapeData& S, const ShapeData& T, 
     rec(rec);
   };
   // The M source extremities into the first `wide` target samples (M! of them when wide = M) ...
-  injections(wide, [&](const std::vector<int>& t) {
+  injections(options.widen_target ? wide : M, [&](const std::vector<int>& t) {
     RowMap m;
     for (int r = 0; r < M; ++r) m.push_back({r, t[static_cast<std::size_t>(r)]});
     candidates.push_back(std::move(m));
   });
   // ... and M of the first `wide` source samples onto the M target extremities (the bijections among
   // the first M are already there).
-  if (wide > M)
+  if (wide > M && options.widen_source)
     injections(wide, [&](const std::vector<int>& s) {
       if (*std::max_element(s.begin(), s.end()) < M) return;
       RowMap m;

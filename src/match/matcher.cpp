@@ -74,7 +74,13 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
 
   // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
   auto t0 = Clock::now();
-  const bool topology_differs = mesh_info(source).euler_characteristic != mesh_info(target).euler_characteristic;
+  const int chi_s = mesh_info(source).euler_characteristic, chi_t = mesh_info(target).euler_characteristic;
+  const bool topology_differs = chi_s != chi_t;
+  if (o.spare_extremities == SpareExtremities::WhenTopologyDiffers && topology_differs && o.spare_noisy_side_only) {
+    // A tunnel or glue lowers the Euler characteristic: the spares come from the noisier shape only.
+    o.brute.widen_source = chi_s < chi_t;
+    o.brute.widen_target = chi_t < chi_s;
+  }
   const bool spare = o.spare_extremities == SpareExtremities::Always ||
                      (o.spare_extremities == SpareExtremities::WhenTopologyDiffers && topology_differs);
   o.brute.spare_extremities = spare ? o.spare_count : 0;

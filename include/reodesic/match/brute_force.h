@@ -17,6 +17,7 @@ struct BruteForceOptions {
   // the noisy shape only and no permutation of the M has three right matches (the demo's tunnel pair:
   // 2 of 5). 0 = the paper's M! permutations; the matcher sets it (MatchOptions::spare_extremities).
   int spare_extremities = 0;
+  bool widen_source = true, widen_target = true;  // which shape's samples the spares come from
   DistanceKind distance = DistanceKind::Reodesic;
 };
 

@@ -47,6 +47,7 @@ struct MatchOptions {
   // more initialisations, more wrong ones that win on D_iso (NOTES.md section 16).
   SpareExtremities spare_extremities = SpareExtremities::Never;
   int spare_count = 2;            // how many spare extremities when they are used
+  bool spare_noisy_side_only = false;  // WhenTopologyDiffers: spares from the lower-Euler-characteristic shape only
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
   // can have a tiny mean distortion by chance. Not in the paper.
   int min_sparse_matches = 25;
