@@ -1,8 +1,9 @@
 #pragma once
 // Polishing the farthest-point samples' images (not in the paper): once a map is roughly right, every
 // sample's image is re-placed at the target vertex whose geodesic distances to the images of all the
-// other samples best agree with the source's distances (L1, the whole target searched), all samples at
-// once and repeated until none moves. With N = 50 samples spread over the shape each image is pinned
+// other samples best agree with the source's distances (weighted L1; the first sweep searches the
+// whole target, later ones a ball around each image), all samples at once and repeated until none
+// moves. With N = 50 samples spread over the shape each image is pinned
 // by 49 distances, so the images settle within about an edge of the truth where the refined sparse map
 // of Section 4.6.2 (pinned by the triplet and a dozen matches) stays 2-8 edges off (NOTES.md). The
 // polished distortion also ranks the candidate maps: a wrong map (limbs swapped) cannot be polished
@@ -29,7 +30,7 @@ struct PolishResult {
   SparseMap map;               // one match per source sample (sample order), polished
   double distortion = 0;       // mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over sample pairs, unit-area units
   double objective = 0;        // the weighted distortion the sweeps minimise
-  std::vector<double> residual;  // per sample: mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j
+  std::vector<double> residual;  // per sample: its weighted mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j
   int sweeps = 0;
   int moved_last = 0;          // images that moved in the last sweep (0: converged)
 };
