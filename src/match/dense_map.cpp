@@ -65,17 +65,24 @@ float trimmed_l1(const float* a, const float* b, int D, float keep) {
   return m / static_cast<float>(k);
 }
 
-// Mean absolute difference weighted towards the query's near anchors, w_k = (sigma / (a_k + sigma))^p:
-// a near-isometry changes a geodesic distance in proportion to its length, so a far anchor's distance
-// pins the vertex less precisely than a near one's.
-float weighted_l1(const float* a, const float* b, int D, float sigma, float power) {
-  float sum = 0, wsum = 0;
-  for (int d = 0; d < D; ++d) {
-    const float w = power == 1.0f ? sigma / (a[d] + sigma) : std::pow(sigma / (a[d] + sigma), power);
-    sum += w * std::abs(a[d] - b[d]);
-    wsum += w;
+// Weights of each row's anchors, w_k = (sigma / (a_k + sigma))^p normalised to sum 1: a near-isometry
+// changes a geodesic distance in proportion to its length, so a far anchor's distance pins the vertex
+// less precisely than a near one's. Once per vertex, not per compared pair.
+RowMatrixXf anchor_weights(const RowMatrixXf& H, float sigma, float power) {
+  RowMatrixXf W(H.rows(), H.cols());
+  for (Eigen::Index v = 0; v < H.rows(); ++v) {
+    for (Eigen::Index d = 0; d < H.cols(); ++d) W(v, d) = std::pow(sigma / (H(v, d) + sigma), power);
+    const float sum = W.row(v).sum();
+    if (sum > 0) W.row(v) /= sum;
   }
-  return wsum > 0 ? sum / wsum : 0.0f;
+  return W;
+}
+
+// Mean absolute difference weighted by the query's anchor weights (anchor_weights of a's row).
+float weighted_l1(const float* a, const float* b, const float* w, int D) {
+  float sum = 0;
+  for (int d = 0; d < D; ++d) sum += w[d] * std::abs(a[d] - b[d]);
+  return sum;
 }
 
 // The reodesic-ratio filter of Eq. (11) in index form: a vertex's geodesic distances to the three
@@ -187,13 +194,23 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
   const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
   const float keep = static_cast<float>(options.trim_keep);
-  const float sigma = static_cast<float>(S.sampling_radius);
-  const double power = options.anchor_weight_power;
-  auto dissimilarity = [raw, keep, sigma, power](const float* a, const float* b, int D, float bound) {
-    if (raw && power > 0 && keep >= 1) return weighted_l1(a, b, D, sigma, static_cast<float>(power));
-    return raw ? trimmed_l1(a, b, D, keep) : linf(a, b, D, bound);
-  };
+  const bool weighted = raw && options.anchor_weight_power > 0 && keep >= 1;
+  RowMatrixXf WS, WT;
+  if (weighted) {
+    const float sigma = static_cast<float>(S.sampling_radius), power = static_cast<float>(options.anchor_weight_power);
+    WS = anchor_weights(HS, sigma, power);
+    WT = anchor_weights(HT, sigma, power);
+  }
   const int D = static_cast<int>(HS.cols());
+  // Query vertex v of S against w of T, or (backward) w of T against v of S; the query's weights.
+  auto forward = [&](int v, int w, float bound) {
+    if (weighted) return weighted_l1(HS.row(v).data(), HT.row(w).data(), WS.row(v).data(), D);
+    return raw ? trimmed_l1(HS.row(v).data(), HT.row(w).data(), D, keep) : linf(HS.row(v).data(), HT.row(w).data(), D, bound);
+  };
+  auto backward = [&](int w, int v, float bound) {
+    if (weighted) return weighted_l1(HT.row(w).data(), HS.row(v).data(), WT.row(w).data(), D);
+    return raw ? trimmed_l1(HT.row(w).data(), HS.row(v).data(), D, keep) : linf(HT.row(w).data(), HS.row(v).data(), D, bound);
+  };
 
   const std::array<int, 3> ta{triplet[0].source, triplet[1].source, triplet[2].source};
   const std::array<int, 3> tb{triplet[0].target, triplet[1].target, triplet[2].target};
@@ -212,23 +229,23 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     space_s = std::make_unique<AnchorSpaceIndex>(S, anchor_s);
     space_t = std::make_unique<AnchorSpaceIndex>(T, anchor_t);
   }
-  auto candidates_in_t = [&](int v, std::vector<int>& out) {
+  // Candidates on the other shape of query vertex q (indices of the query's shape first); `hks` is
+  // called as hks(q, candidate).
+  auto candidates = [&](const TripletIndex& index_q, const TripletIndex& index_o, const AnchorSpaceIndex* space_q,
+                        const AnchorSpaceIndex* space_o, int q, auto&& hks, std::vector<int>& out) {
     if (!raw) {
-      index_t.candidates(index_s.coords(v), rho, slack_or_all, [&](int w) { return hks_ok(v, w); }, out);
+      index_o.candidates(index_q.coords(q), rho, slack_or_all, [&](int c) { return hks(q, c); }, out);
       return;
     }
-    space_t->nearest(space_s->point(v), options.neighbours, out);
-    const auto q = index_s.coords(v);
-    std::erase_if(out, [&](int w) { return !hks_ok(v, w) || !index_t.compatible(q, w, rho, slack_or_all); });
+    space_o->nearest(space_q->point(q), options.neighbours, out);
+    const auto coords = index_q.coords(q);
+    std::erase_if(out, [&](int c) { return !hks(q, c) || !index_o.compatible(coords, c, rho, slack_or_all); });
+  };
+  auto candidates_in_t = [&](int v, std::vector<int>& out) {
+    candidates(index_s, index_t, space_s.get(), space_t.get(), v, hks_ok, out);
   };
   auto candidates_in_s = [&](int w, std::vector<int>& out) {
-    if (!raw) {
-      index_s.candidates(index_t.coords(w), rho, slack_or_all, [&](int v) { return hks_ok(v, w); }, out);
-      return;
-    }
-    space_s->nearest(space_t->point(w), options.neighbours, out);
-    const auto q = index_t.coords(w);
-    std::erase_if(out, [&](int v) { return !hks_ok(v, w) || !index_s.compatible(q, v, rho, slack_or_all); });
+    candidates(index_t, index_s, space_t.get(), space_s.get(), w, [&](int q, int c) { return hks_ok(c, q); }, out);
   };
 
   // Backward: each target vertex's best source vertex by the same rule (for the consistency test).
@@ -240,7 +257,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
         candidates_in_s(w, cand);
         float best = std::numeric_limits<float>::infinity();
         for (int v : cand) {
-          const float d = dissimilarity(HT.row(w).data(), HS.row(v).data(), D, best);
+          const float d = backward(w, v, best);
           if (d < best) {
             best = d;
             back[static_cast<std::size_t>(w)] = v;
@@ -265,7 +282,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
       ranked.clear();
       for (int w : cand)
-        ranked.push_back({dissimilarity(HS.row(v).data(), HT.row(w).data(), D, std::numeric_limits<float>::infinity()), w});
+        ranked.push_back({forward(v, w, std::numeric_limits<float>::infinity()), w});
       std::sort(ranked.begin(), ranked.end());
       if (ranked.empty()) {
         reason[static_cast<std::size_t>(v)] = 1;
@@ -303,7 +320,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
         std::vector<int> near;
         space_t->nearest(space_s->point(v), options.neighbours, near);
         for (int w : near) {
-          const float d = dissimilarity(HS.row(v).data(), HT.row(w).data(), D, best);
+          const float d = forward(v, w, best);
           if (d < best) {
             best = d;
             arg = w;
@@ -313,7 +330,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
         return;
       }
       for (int w = 0; w < VT; ++w) {
-        const float d = dissimilarity(HS.row(v).data(), HT.row(w).data(), D, best);
+        const float d = forward(v, w, best);
         if (d < best) {
           best = d;
           arg = w;
