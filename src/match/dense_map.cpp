@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <span>
 #include <cstdlib>
 
 #include <nanoflann.hpp>
@@ -182,7 +183,7 @@ class AnchorSpaceIndex {
 }  // namespace
 
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
-                      const SparseMap& triplet, const DenseOptions& options) {
+                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only) {
   const int VS = S.num_vertices(), VT = T.num_vertices();
   std::vector<int> anchor_s, anchor_t;
   for (const VertexMatch& m : anchors) {
@@ -248,12 +249,32 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     candidates(index_t, index_s, space_t.get(), space_s.get(), w, [&](int q, int c) { return hks_ok(c, q); }, out);
   };
 
+  // The source vertices to match: all, or only `only`; the target vertices whose backward match the
+  // consistency test may ask for: all, or only the candidates of those.
+  std::vector<int> sources(only.begin(), only.end()), targets;
+  if (only.empty()) {
+    sources.resize(static_cast<std::size_t>(VS));
+    std::iota(sources.begin(), sources.end(), 0);
+    targets.resize(static_cast<std::size_t>(VT));
+    std::iota(targets.begin(), targets.end(), 0);
+  } else if (options.consistency_filter) {
+    std::vector<int> cand;
+    for (int v : sources) {
+      candidates_in_t(v, cand);
+      targets.insert(targets.end(), cand.begin(), cand.end());
+    }
+    std::sort(targets.begin(), targets.end());
+    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+  }
+  const int NS = static_cast<int>(sources.size()), NT = static_cast<int>(targets.size());
+
   // Backward: each target vertex's best source vertex by the same rule (for the consistency test).
   std::vector<int> back(static_cast<std::size_t>(VT), -1);
   if (options.consistency_filter) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, VT, 64), [&](const tbb::blocked_range<int>& r) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, NT, 64), [&](const tbb::blocked_range<int>& r) {
       std::vector<int> cand;
-      for (int w = r.begin(); w < r.end(); ++w) {
+      for (int k = r.begin(); k < r.end(); ++k) {
+        const int w = targets[static_cast<std::size_t>(k)];
         candidates_in_s(w, cand);
         float best = std::numeric_limits<float>::infinity();
         for (int v : cand) {
@@ -274,10 +295,11 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   out.map.assign(static_cast<std::size_t>(VS), -1);
   std::vector<char> reason(static_cast<std::size_t>(VS), 0);  // 1 no candidate, 2 inconsistent
   std::vector<int> counts(static_cast<std::size_t>(VS), 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, VS, 64), [&](const tbb::blocked_range<int>& r) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, NS, 64), [&](const tbb::blocked_range<int>& r) {
     std::vector<int> cand;
     std::vector<std::pair<float, int>> ranked;
-    for (int v = r.begin(); v < r.end(); ++v) {
+    for (int k = r.begin(); k < r.end(); ++k) {
+      const int v = sources[static_cast<std::size_t>(k)];
       candidates_in_t(v, cand);
       counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
       ranked.clear();
@@ -312,7 +334,8 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
 
   // --complete: vertices with no filtered candidate at all take the nearest heat vector anywhere.
   if (options.complete) {
-    tbb::parallel_for(0, VS, [&](int v) {
+    tbb::parallel_for(0, NS, [&](int k) {
+      const int v = sources[static_cast<std::size_t>(k)];
       if (out.map[static_cast<std::size_t>(v)] >= 0) return;
       float best = std::numeric_limits<float>::infinity();
       int arg = 0;
@@ -340,13 +363,14 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     });
   }
   double total = 0;
-  for (int v = 0; v < VS; ++v) {
+  for (int v : sources) {
     total += counts[static_cast<std::size_t>(v)];
     out.no_candidate += reason[static_cast<std::size_t>(v)] == 1;
     out.inconsistent += reason[static_cast<std::size_t>(v)] == 2;
     out.unmatched += out.map[static_cast<std::size_t>(v)] < 0;
   }
-  out.mean_candidates = VS > 0 ? total / VS : 0;
+  out.unmatched += VS - NS;  // vertices left out by `only`
+  out.mean_candidates = NS > 0 ? total / NS : 0;
   return out;
 }
 

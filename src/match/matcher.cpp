@@ -214,7 +214,10 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
       for (const VertexMatch& m : run.triplet) triplet_targets.push_back(m.target);
       T->ensure_rows(triplet_targets);
     }
-    run.dense = dense_map(*S, *T, run.anchors, run.triplet, o.dense);
+    // The flip check needs the dense map at the samples only; with polishing the full dense map is
+    // drawn afterwards from the polished samples, so only the samples are matched here.
+    run.dense = o.polish.enabled ? dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources)
+                                 : dense_map(*S, *T, run.anchors, run.triplet, o.dense);
     SparseMap at_samples;
     for (int row = 0; row < S->num_samples(); ++row) {
       const int v = S->sample_vertex(row), t = run.dense.map[static_cast<std::size_t>(v)];

@@ -232,3 +232,36 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
 
 }  // namespace
 }  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(DenseMap, OnlySomeVerticesGivesTheFullMapsTargetsThere) {
+  const Mesh m = test::spiky_sphere(4);
+  const std::vector<int> perm = test::random_permutation(m.num_vertices(), 3);
+  ShapeData S(m, {}), T(test::permuted(m, perm), {});
+  const std::vector<double> times = default_heat_times(S.spectrum, 5, 0.5);  // for the HKS filter
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  // Anchors: each source sample with its own image on the shuffled target (perm maps target to source).
+  std::vector<int> image(static_cast<std::size_t>(m.num_vertices()));
+  for (int t = 0; t < m.num_vertices(); ++t) image[static_cast<std::size_t>(perm[static_cast<std::size_t>(t)])] = t;
+  SparseMap anchors;
+  for (int r = 0; r < S.num_samples(); ++r) anchors.push_back({S.sample_vertex(r), image[static_cast<std::size_t>(S.sample_vertex(r))], 0});
+  std::vector<int> targets;
+  for (const VertexMatch& a : anchors) targets.push_back(a.target);
+  T.ensure_rows(targets);
+  const SparseMap triplet(anchors.begin(), anchors.begin() + 3);
+  const DenseResult full = dense_map(S, T, anchors, triplet, {});
+  ASSERT_LT(full.unmatched, S.num_vertices() / 10);  // a real map, so the comparison means something
+  const std::vector<int> some{5, 17, 400, 1234, 2000};
+  const DenseResult part = dense_map(S, T, anchors, triplet, {}, some);
+  for (int v = 0; v < S.num_vertices(); ++v) {
+    const bool asked = std::find(some.begin(), some.end(), v) != some.end();
+    EXPECT_EQ(part.map[static_cast<std::size_t>(v)], asked ? full.map[static_cast<std::size_t>(v)] : -1) << v;
+  }
+  EXPECT_EQ(part.unmatched, S.num_vertices() - static_cast<int>(some.size()));
+}
+
+}  // namespace
+}  // namespace reodesic

@@ -3,6 +3,7 @@
 // with the nearest heat vector (L_inf) towards the supplemented robust map, among the target vertices
 // that pass the reodesic-ratio and HKS filters against the winner triplet; the consistency filter then
 // rejects a candidate whose own best match lands farther than zeta from the vertex (Eqs. 12-13).
+#include <span>
 #include <vector>
 
 #include "reodesic/match/correspondence.h"
@@ -46,8 +47,10 @@ struct DenseResult {
 };
 
 // `anchors`: phi'_robust with repeats (Section 4.7); `triplet`: the winner triplet phi*_brute3. Every
-// anchor and triplet vertex must have distance rows on its shape.
+// anchor and triplet vertex must have distance rows on its shape. With `only`, just those source
+// vertices are matched (the others stay -1 and count as unmatched); each gets the same target as in
+// the full map, at the cost of its own candidates' backward matches only.
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
-                      const SparseMap& triplet, const DenseOptions& options);
+                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only = {});
 
 }  // namespace reodesic
