@@ -32,6 +32,10 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--diverse-finalists", o.diverse_finalists, "refined finalists from different initialisations (the best sparse map of each)")->capture_default_str();
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--select-polished", o.select_polished, "polish every finalist (and its reflected twin) and keep the lowest polished distortion that keeps the orientation")->capture_default_str();
+  app.add_option("--select-sweeps", o.select_sweeps, "with --select-polished: polishing sweeps per candidate")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--reflected-twins", o.reflected_twins, "with --select-polished: also rebuild each finalist from its triplet on the trusted side (chirality)")->capture_default_str();
+  app.add_option("--twin-chirality", o.twin_chirality_min, "chirality magnitude a seed of a reflected twin needs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");

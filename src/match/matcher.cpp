@@ -1,5 +1,6 @@
 #include "reodesic/match/matcher.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/match/chirality.h"
 
 namespace reodesic {
 namespace {
@@ -186,6 +188,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     SparseMap anchors, triplet;
     DenseResult dense;
     double orientation = 0;
+    bool twin = false;
   };
   auto dense_for = [&](const SparseResult& sparse, const RefineResult& refined_map) {
     DenseRun run;
@@ -226,28 +229,101 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     run.orientation = orientation_agreement(*S, *T, at_samples);
     return run;
   };
+  // The dense map at the samples of a run whose anchors are polished samples, and its orientation.
+  auto at_polished = [&](DenseRun& run, const PolishResult& polished, const SparseMap& triplet) {
+    run.anchors = polished.map;
+    run.triplet = triplet;
+    for (VertexMatch& m : run.triplet)
+      for (const VertexMatch& p : run.anchors)
+        if (p.source == m.source) m.target = p.target;
+    std::vector<int> triplet_targets;
+    for (const VertexMatch& m : run.triplet) triplet_targets.push_back(m.target);
+    T->ensure_rows(triplet_targets);
+    run.dense = dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources);
+    SparseMap at_samples;
+    for (int v : S->samples.sources)
+      if (const int t = run.dense.map[static_cast<std::size_t>(v)]; t >= 0) at_samples.push_back({v, t, 0});
+    run.orientation = orientation_agreement(*S, *T, at_samples);
+  };
   // Symmetric-flip check (not in the paper): a left-right flip is an isometry of a symmetric body, so
   // D_iso cannot reject it, but it reverses the surface orientation.
   std::size_t chosen = 0;
   DenseRun best_run;
-  // If the dense map of the best finalist reverses the winding of most sample triangles, the next
-  // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
+  PolishResult best_polished;
+  bool have_polished = false;
   const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
-  for (std::size_t k = 0; k < tries; ++k) {
-    DenseRun run = dense_for(results[refined_finalists[k].job], refined_finalists[k].refined);
-    say(fmt::format("dense map of finalist {}: orientation agreement {:.2f}", k, run.orientation));
-    if (k == 0 || run.orientation > best_run.orientation) {
+  PolishRowCache rows(*T);  // shared by every polishing run of this match
+  if (o.polish.enabled && o.select_polished) {
+    // Every finalist is polished, and so is its reflected twin (chirality.h): rebuilt from its triplet
+    // alone, on the side of the triplet that the source sample lies on. A finalist that is the
+    // front-back mirror image of the right map through the right triplet (FAUST: 6 of 10 pairs)
+    // becomes the right map; the twin of a left-right flip is the composition of both flips. Among
+    // the candidates that keep the orientation, the lowest polished distortion wins; if none keeps
+    // it, the one that keeps it best.
+    double best_distortion = std::numeric_limits<double>::infinity();
+    bool best_passes = false;
+    auto consider = [&](DenseRun run, PolishResult polished, std::size_t k, const char* what) {
+      const bool passes = run.orientation >= o.orientation_threshold;
+      say(fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what, k,
+                      run.orientation, polished.distortion / T->mean_edge));
+      const bool better = !have_polished || (passes && !best_passes) ||
+                          (passes && polished.distortion < best_distortion) ||
+                          (!passes && !best_passes && run.orientation > best_run.orientation);
+      if (!better) return;
+      best_passes = passes;
+      best_distortion = polished.distortion;
       best_run = std::move(run);
+      best_polished = std::move(polished);
       chosen = k;
+      have_polished = true;
+    };
+    // select_sweeps below max_sweeps screens the candidates with fewer sweeps and finishes only the
+    // winner; it is faster but less sure (3 sweeps: FAUST mean D_grd 8.6 -> 12.9, NOTES.md 19).
+    PolishOptions screen = o.polish;
+    screen.max_sweeps = std::min(o.polish.max_sweeps, o.select_sweeps);
+    std::vector<SparseMap> twin_triplets;  // finalists that share a triplet share their twin
+    for (std::size_t k = 0; k < tries; ++k) {
+      const SparseResult& sparse = results[refined_finalists[k].job];
+      DenseRun run = dense_for(sparse, refined_finalists[k].refined);
+      PolishResult polished = polish_samples(*S, *T, run.anchors, screen, &rows);
+      consider(std::move(run), std::move(polished), k, "dense map");
+      if (o.reflected_twins && std::find(twin_triplets.begin(), twin_triplets.end(), sparse.triplet) == twin_triplets.end()) {
+        twin_triplets.push_back(sparse.triplet);
+        PolishResult twin = polish_samples(*S, *T, chirality_seeds(*S, *T, sparse.triplet, o.twin_chirality_min), screen, &rows);
+        DenseRun twin_run;
+        twin_run.twin = true;
+        at_polished(twin_run, twin, sparse.triplet);
+        consider(std::move(twin_run), std::move(twin), k, "reflected twin");
+      }
     }
-    if (best_run.orientation >= o.orientation_threshold) break;
+  } else {
+    // If the dense map of the best finalist reverses the winding of most sample triangles, the next
+    // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
+    for (std::size_t k = 0; k < tries; ++k) {
+      DenseRun run = dense_for(results[refined_finalists[k].job], refined_finalists[k].refined);
+      say(fmt::format("dense map of finalist {}: orientation agreement {:.2f}", k, run.orientation));
+      if (k == 0 || run.orientation > best_run.orientation) {
+        best_run = std::move(run);
+        chosen = k;
+      }
+      if (best_run.orientation >= o.orientation_threshold) break;
+    }
   }
   // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
   // starting from its supplemented robust map, and the dense map is drawn again from the polished
   // samples, with the winner triplet's targets taken from them.
   if (o.polish.enabled) {
-    r.polished = polish_samples(*S, *T, best_run.anchors, o.polish);
     r.orientation_before_polish = best_run.orientation;
+    if (have_polished) {
+      if (o.select_sweeps >= o.polish.max_sweeps) {
+        r.polished = std::move(best_polished);  // already polished to the end
+      } else {
+        r.polished = polish_samples(*S, *T, best_polished.map, o.polish, &rows);
+        if (best_polished.distortion < r.polished.distortion) r.polished = std::move(best_polished);
+      }
+    } else {
+      r.polished = polish_samples(*S, *T, best_run.anchors, o.polish, &rows);
+    }
     best_run.anchors = r.polished.map;
     for (VertexMatch& m : best_run.triplet)
       for (const VertexMatch& p : best_run.anchors)
@@ -257,8 +333,8 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     T->ensure_rows(triplet_targets);
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
     best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
-    say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps", r.polished.map.size(),
-                    r.polished.distortion / T->mean_edge, r.polished.sweeps));
+    say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),
+                    r.polished.distortion / T->mean_edge, r.polished.sweeps, best_run.twin ? " (reflected twin)" : ""));
   }
   const Finalist& winner = refined_finalists[chosen];
   r.refined = winner.refined;
@@ -270,6 +346,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   r.dense_triplet = std::move(best_run.triplet);
   r.dense = std::move(best_run.dense);
   r.orientation = best_run.orientation;
+  r.twin = best_run.twin;
   r.map = r.dense.map;
   r.times.dense = since(t0);
   r.times.total = since(start);
@@ -349,7 +426,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"inconsistent", r.dense.inconsistent},
                 {"mean_candidates", r.dense.mean_candidates},
                 {"orientation_agreement", r.orientation},
-                {"orientation_agreement_before_polish", r.orientation_before_polish}};
+                {"orientation_agreement_before_polish", r.orientation_before_polish},
+                {"reflected_twin", r.twin}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};

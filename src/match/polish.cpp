@@ -3,42 +3,58 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <deque>
 #include <map>
+#include <optional>
 
 #include <tbb/parallel_for.h>
 
 namespace reodesic {
+
+PolishRowCache::PolishRowCache(const ShapeData& T, std::size_t capacity) : T_(T), capacity_(capacity) {
+  if (capacity_ == 0) {
+    // About 256 MB of rows, and never fewer than a few polishing runs' worth.
+    const std::size_t bytes_per_row = sizeof(float) * static_cast<std::size_t>(std::max(1, T.num_vertices()));
+    capacity_ = std::max<std::size_t>(256, (std::size_t{256} << 20) / bytes_per_row);
+  }
+}
+
+void PolishRowCache::require(const std::vector<int>& vertices) {
+  std::vector<int> missing;
+  for (int v : vertices)
+    if (!rows_.count(v)) missing.push_back(v);
+  std::sort(missing.begin(), missing.end());
+  missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+  std::vector<std::vector<float>> fresh(missing.size());
+  tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
+    const std::vector<double> d = dijkstra(T_.graph, missing[k]);
+    fresh[k].resize(d.size());
+    for (std::size_t v = 0; v < d.size(); ++v) fresh[k][v] = std::isfinite(d[v]) ? static_cast<float>(d[v]) : kInf;
+  });
+  for (std::size_t k = 0; k < missing.size(); ++k) {
+    rows_.emplace(missing[k], std::move(fresh[k]));
+    order_.push_back(missing[k]);
+  }
+  ++computed_;
+  computed_rows_ += missing.size();
+  // Drop the oldest rows that are not wanted now until the cache fits again.
+  if (rows_.size() > capacity_) {
+    std::vector<int> keep(vertices);
+    std::sort(keep.begin(), keep.end());
+    std::deque<int> kept;
+    while (!order_.empty() && rows_.size() > capacity_) {
+      const int v = order_.front();
+      order_.pop_front();
+      if (std::binary_search(keep.begin(), keep.end(), v)) kept.push_back(v);
+      else rows_.erase(v);
+    }
+    order_.insert(order_.begin(), kept.begin(), kept.end());
+  }
+}
+
 namespace {
 
 constexpr float kFar = 1.0f;  // an unreachable pair costs a unit-area length (like Eq. 8's penalty)
-
-// Geodesic rows on T from the current images, as floats, computed once per vertex and dropped when no
-// image sits there any more (a 60K-vertex shape: 50 rows are 12 MB).
-class RowCache {
- public:
-  explicit RowCache(const ShapeData& T) : T_(T) {}
-  void keep_only(const std::vector<int>& vertices) {
-    std::vector<int> missing;
-    for (int v : vertices)
-      if (!rows_.count(v)) missing.push_back(v);
-    std::sort(missing.begin(), missing.end());
-    missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
-    std::vector<std::vector<float>> fresh(missing.size());
-    tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
-      const std::vector<double> d = dijkstra(T_.graph, missing[k]);
-      fresh[k].resize(d.size());
-      for (std::size_t v = 0; v < d.size(); ++v) fresh[k][v] = std::isfinite(d[v]) ? static_cast<float>(d[v]) : kInf;
-    });
-    for (std::size_t k = 0; k < missing.size(); ++k) rows_.emplace(missing[k], std::move(fresh[k]));
-    std::erase_if(rows_, [&](const auto& kv) { return std::find(vertices.begin(), vertices.end(), kv.first) == vertices.end(); });
-  }
-  const float* row(int v) const { return rows_.at(v).data(); }
-  static constexpr float kInf = std::numeric_limits<float>::infinity();
-
- private:
-  const ShapeData& T_;
-  std::map<int, std::vector<float>> rows_;
-};
 
 float gap(float s, float t) { return std::isfinite(t) ? std::abs(s - t) : kFar; }
 
@@ -66,7 +82,8 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
 
 }  // namespace
 
-PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options) {
+PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
+                            PolishRowCache* shared) {
   const int N = S.num_samples(), VT = T.num_vertices();
   PolishResult out;
   // g_S between samples.
@@ -81,7 +98,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     for (const VertexMatch& m : start) rows_d.push_back(T.row(m.target));
     std::vector<std::vector<float>> rows_f(start.size(), std::vector<float>(static_cast<std::size_t>(VT)));
     tbb::parallel_for(std::size_t{0}, start.size(), [&](std::size_t k) {
-      for (int v = 0; v < VT; ++v) rows_f[k][static_cast<std::size_t>(v)] = std::isfinite(rows_d[k][v]) ? static_cast<float>(rows_d[k][v]) : RowCache::kInf;
+      for (int v = 0; v < VT; ++v) rows_f[k][static_cast<std::size_t>(v)] = std::isfinite(rows_d[k][v]) ? static_cast<float>(rows_d[k][v]) : PolishRowCache::kInf;
     });
     std::vector<const float*> rows;
     for (const auto& r : rows_f) rows.push_back(r.data());
@@ -96,7 +113,9 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
   const float sigma = static_cast<float>(S.sampling_radius);
   auto weight_of = [&](float d) { return static_cast<float>(std::pow(sigma / (d + sigma), wpow)); };
   const float local_radius = static_cast<float>(options.local_radius * T.sampling_radius);
-  RowCache cache(T);
+  std::optional<PolishRowCache> own;
+  if (!shared) own.emplace(T);
+  PolishRowCache& cache = shared ? *shared : *own;
   auto distortion_of = [&](const std::vector<int>& img, std::vector<double>& residual) {
     residual.assign(static_cast<std::size_t>(N), 0.0);
     double total = 0;
@@ -111,7 +130,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     return total / std::max(1, N);
   };
 
-  cache.keep_only(image);
+  cache.require(image);
   std::vector<double> residual;
   double current = distortion_of(image, residual);
   std::vector<int> best_image = image;
@@ -142,7 +161,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     out.sweeps = sweep + 1;
     out.moved_last = moved;
     if (moved == 0) break;
-    cache.keep_only(image);
+    cache.require(image);
     current = distortion_of(image, residual);
     if (current < best) {  // Jacobi moves can overshoot together; keep the best configuration seen
       best = current;
@@ -150,7 +169,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
       best_residual = residual;
     }
   }
-  cache.keep_only(best_image);
+  cache.require(best_image);
   for (int i = 0; i < N; ++i) out.map.push_back({S.sample_vertex(i), best_image[static_cast<std::size_t>(i)], 0});
   {
     double plain = 0;
@@ -163,7 +182,13 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     out.objective = best;
   }
   out.residual = std::move(best_residual);
-  T.ensure_rows(best_image);
+  // The dense stage reads the final images' rows from T: widened from the cache, not recomputed.
+  for (int v : best_image) {
+    const float* row = cache.row(v);
+    std::vector<double> wide(static_cast<std::size_t>(VT));
+    for (int w = 0; w < VT; ++w) wide[static_cast<std::size_t>(w)] = std::isfinite(row[w]) ? row[w] : kUnreachable;
+    T.add_row(v, std::move(wide));
+  }
   return out;
 }
 

@@ -166,6 +166,12 @@ void ShapeData::set_heat_times(const std::vector<double>& t) {
   });
 }
 
+void ShapeData::add_row(int vertex, std::vector<double> row) {
+  if (sample_row(vertex) >= 0 || extra_rows_.count(vertex)) return;
+  if (row.size() != static_cast<std::size_t>(num_vertices())) throw Error("internal: geodesic row of the wrong size");
+  extra_rows_.emplace(vertex, std::move(row));
+}
+
 const double* ShapeData::row(int vertex) const {
   const int r = sample_row(vertex);
   if (r >= 0) return samples.dist.row(r).data();

@@ -68,6 +68,16 @@ struct MatchOptions {
   bool orientation_check = true;
   int orientation_tries = 6;
   double orientation_threshold = 0.7;
+  // With polishing: every finalist tried is polished, and so is its reflected twin, and the lowest
+  // polished distortion among those that keep the orientation wins (matcher stage 5; not in the
+  // paper). Off: the first finalist whose dense map keeps the orientation wins, as in NOTES.md 5.
+  bool select_polished = true;
+  int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
+  // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
+  // its own side of the triplet. FAUST mean D_grd 24.6 -> 8.6, TOSCA 22.5 -> 11.2, SCAPE 18.3 -> 19.3
+  // (NOTES.md section 19).
+  bool reflected_twins = true;
+  double twin_chirality_min = 0.2;  // chirality magnitude a seed of a twin needs
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
 };
 
@@ -92,6 +102,7 @@ struct MatchResult {
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
+  bool twin = false;                    // the winner is a finalist's reflected twin
   std::vector<double> heat_times;
   StageTimes times;
   int source_vertices = 0, target_vertices = 0;

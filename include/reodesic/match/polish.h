@@ -8,9 +8,13 @@
 // of Section 4.6.2 (pinned by the triplet and a dozen matches) stays 2-8 edges off (NOTES.md). The
 // polished distortion also ranks the candidate maps: a wrong map (limbs swapped) cannot be polished
 // into agreement, a right one can.
+#include <deque>
+#include <limits>
+#include <map>
 #include <vector>
 
 #include "reodesic/match/correspondence.h"
+#include "reodesic/match/shape_data.h"
 
 namespace reodesic {
 
@@ -35,9 +39,31 @@ struct PolishResult {
   int moved_last = 0;          // images that moved in the last sweep (0: converged)
 };
 
+// Geodesic rows on the target (floats) from polished images, shared by the polishing runs of one
+// match: candidates that converge to the same vertices need their rows once. Bounded: beyond
+// `capacity` rows (0: about 256 MB) the oldest ones not asked for are dropped.
+class PolishRowCache {
+ public:
+  explicit PolishRowCache(const ShapeData& T, std::size_t capacity = 0);
+  // Computes the missing rows of `vertices` (in parallel); they stay until evicted.
+  void require(const std::vector<int>& vertices);
+  const float* row(int v) const { return rows_.at(v).data(); }
+  std::size_t computed_rows() const { return computed_rows_; }
+  static constexpr float kInf = std::numeric_limits<float>::infinity();
+
+ private:
+  const ShapeData& T_;
+  std::size_t capacity_;
+  std::map<int, std::vector<float>> rows_;
+  std::deque<int> order_;  // insertion order, oldest first
+  std::size_t computed_ = 0, computed_rows_ = 0;
+};
+
 // `start`: matches whose targets have distance rows on T (a robust map: the refined sparse map's
 // anchors). The samples' first images are the Eq. (10) optimum (L1) against `start`, then the sweeps
 // polish them against each other. Leaves distance rows on T for every final image.
-PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options);
+// `cache`: rows shared with other runs on the same target (else a private cache).
+PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
+                            PolishRowCache* cache = nullptr);
 
 }  // namespace reodesic

@@ -52,6 +52,9 @@ class ShapeData {
   // Computes (in parallel) Dijkstra rows for the vertices that have none yet. Not thread-safe; call it
   // between parallel phases.
   void ensure_rows(std::span<const int> vertices);
+  // Stores a row computed elsewhere (Dijkstra from `vertex`, e.g. a float copy widened back), unless
+  // the vertex has one already.
+  void add_row(int vertex, std::vector<double> row);
 
   // Heat kernel k_t(v, sample) at heat time index ti: the #V by N matrix column of that sample.
   double heat_to_sample(int ti, int v, int sample_row) const { return heat_to_samples_[static_cast<std::size_t>(ti)](v, sample_row); }
