@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/core.h>
 #include <tbb/parallel_for.h>
@@ -261,21 +262,24 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     // the candidates that keep the orientation, the lowest polished distortion wins; if none keeps
     // it, the one that keeps it best.
     double best_distortion = std::numeric_limits<double>::infinity();
-    bool best_passes = false;
-    auto consider = [&](DenseRun run, PolishResult polished, std::size_t k, const char* what) {
-      const bool passes = run.orientation >= o.orientation_threshold;
-      say(fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what, k,
-                      run.orientation, polished.distortion / T->mean_edge));
-      const bool better = !have_polished || (passes && !best_passes) ||
-                          (passes && polished.distortion < best_distortion) ||
+    bool best_passes = false, considered = false;
+    // A candidate that fails the flip check can only win when none passes, and then by orientation:
+    // it needs no polishing here (`polished` empty); the winner is polished below either way.
+    auto consider = [&](DenseRun run, std::optional<PolishResult> polished, std::size_t k, const char* what) {
+      const bool passes = run.orientation >= o.orientation_threshold && polished.has_value();
+      say(polished ? fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
+                                 k, run.orientation, polished->distortion / T->mean_edge)
+                   : fmt::format("{} of finalist {}: orientation agreement {:.2f}", what, k, run.orientation));
+      const bool better = !considered || (passes && !best_passes) || (passes && polished->distortion < best_distortion) ||
                           (!passes && !best_passes && run.orientation > best_run.orientation);
       if (!better) return;
       best_passes = passes;
-      best_distortion = polished.distortion;
+      best_distortion = polished ? polished->distortion : std::numeric_limits<double>::infinity();
       best_run = std::move(run);
-      best_polished = std::move(polished);
+      have_polished = polished.has_value();
+      if (polished) best_polished = std::move(*polished);
       chosen = k;
-      have_polished = true;
+      considered = true;
     };
     // select_sweeps below max_sweeps screens the candidates with fewer sweeps and finishes only the
     // winner; it is faster but less sure (3 sweeps: FAUST mean D_grd 8.6 -> 12.9, NOTES.md 19).
@@ -285,7 +289,8 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     for (std::size_t k = 0; k < tries; ++k) {
       const SparseResult& sparse = results[refined_finalists[k].job];
       DenseRun run = dense_for(sparse, refined_finalists[k].refined);
-      PolishResult polished = polish_samples(*S, *T, run.anchors, screen, &rows);
+      std::optional<PolishResult> polished;
+      if (run.orientation >= o.orientation_threshold) polished = polish_samples(*S, *T, run.anchors, screen, &rows);
       consider(std::move(run), std::move(polished), k, "dense map");
       if (o.reflected_twins && std::find(twin_triplets.begin(), twin_triplets.end(), sparse.triplet) == twin_triplets.end()) {
         twin_triplets.push_back(sparse.triplet);

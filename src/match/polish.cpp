@@ -136,6 +136,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
   std::vector<int> best_image = image;
   std::vector<double> best_residual = residual;
   double best = current;
+  std::vector<int> two_ago;  // the images two sweeps back
   for (int sweep = 0; options.enabled && sweep < options.max_sweeps; ++sweep) {
     // Jacobi: every image moves against the others' positions of the previous sweep (deterministic
     // under any thread count).
@@ -157,10 +158,15 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     });
     int moved = 0;
     for (int i = 0; i < N; ++i) moved += next[static_cast<std::size_t>(i)] != image[static_cast<std::size_t>(i)];
-    image = std::move(next);
     out.sweeps = sweep + 1;
     out.moved_last = moved;
     if (moved == 0) break;
+    // Jacobi sweeps often end in a two-cycle (two groups of images trading places). The sweeps are
+    // deterministic, so once a configuration repeats the one of two sweeps ago, both have been scored
+    // and nothing new can come: stop (the same result, fewer Dijkstra rows).
+    if (next == two_ago) break;
+    two_ago = std::move(image);
+    image = std::move(next);
     cache.require(image);
     current = distortion_of(image, residual);
     if (current < best) {  // Jacobi moves can overshoot together; keep the best configuration seen
