@@ -250,6 +250,27 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
   EXPECT_LT(e.unmatched_share, 0.08);
 }
 
+TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
+  // Without spares every finalist of the tunnel pair is wrong (D_grd 32.7 before the twins); the
+  // reflected twin of one of them is right (3.6, NOTES.md section 19).
+  FigureOptions options;
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  options.tunnel = true;
+  const Mesh tunnel = articulated_figure(options);
+  std::vector<std::pair<int, int>> truth;
+  for (int v : referenced_vertices(tunnel))
+    if (v < bent.num_vertices()) truth.emplace_back(v, v);
+  const MatchResult r = match(tunnel, bent, {});
+  const EvalResult e = evaluate_map(bent, r.map, truth);
+  EXPECT_TRUE(r.twin);
+  EXPECT_LT(e.d_grd, 5.0);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  MatchOptions no_twins;
+  no_twins.reflected_twins = false;
+  EXPECT_GT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 15.0);
+}
+
 }  // namespace
 }  // namespace reodesic
 
