@@ -278,7 +278,8 @@ void write_coloured_meshes(const std::filesystem::path& dir, const Mesh& source,
 
 std::vector<std::pair<int, int>> robust_pairs(const MatchResult& result) {
   std::vector<std::pair<int, int>> pairs;
-  for (const VertexMatch& m : result.refined.robust)
+  const SparseMap& drawn = result.polished.map.empty() ? result.refined.robust : result.polished.map;
+  for (const VertexMatch& m : drawn)
     if (m.source >= 0 && m.target >= 0) pairs.emplace_back(m.source, m.target);
   return pairs;
 }

@@ -74,7 +74,9 @@ void write_html_report(const std::filesystem::path& path, const HtmlReportInput&
 void write_coloured_meshes(const std::filesystem::path& dir, const Mesh& source, const Mesh& target,
                            const std::vector<int>& map);
 
-// The robust sparse matches of a match result (result.refined.robust) as (source, target) pairs.
+// The sparse matches the dense map was drawn from, as (source, target) pairs: the polished samples
+// when polishing ran (for a reflected twin the finalist's refined map was not used at all), else the
+// final robust map (result.refined.robust).
 std::vector<std::pair<int, int>> robust_pairs(const MatchResult& result);
 
 // The demo's report for one pair: the map, its robust matches and, against `truth`, the error heat
