@@ -191,6 +191,13 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     double orientation = 0;
     bool twin = false;
   };
+  // Orientation agreement of a dense map at the source samples (the flip check).
+  auto orientation_at_samples = [&](const DenseResult& dense) {
+    SparseMap at_samples;
+    for (int v : S->samples.sources)
+      if (const int t = dense.map[static_cast<std::size_t>(v)]; t >= 0) at_samples.push_back({v, t, 0});
+    return orientation_agreement(*S, *T, at_samples);
+  };
   auto dense_for = [&](const SparseResult& sparse, const RefineResult& refined_map) {
     DenseRun run;
     const Distortion d = isometric_distortion(*S, *T, refined_map.map, sparse.triplet, kind);
@@ -222,17 +229,12 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     // drawn afterwards from the polished samples, so only the samples are matched here.
     run.dense = o.polish.enabled ? dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources)
                                  : dense_map(*S, *T, run.anchors, run.triplet, o.dense);
-    SparseMap at_samples;
-    for (int row = 0; row < S->num_samples(); ++row) {
-      const int v = S->sample_vertex(row), t = run.dense.map[static_cast<std::size_t>(v)];
-      if (t >= 0) at_samples.push_back({v, t, 0});
-    }
-    run.orientation = orientation_agreement(*S, *T, at_samples);
+    run.orientation = orientation_at_samples(run.dense);
     return run;
   };
-  // The dense map at the samples of a run whose anchors are polished samples, and its orientation.
-  auto at_polished = [&](DenseRun& run, const PolishResult& polished, const SparseMap& triplet) {
-    run.anchors = polished.map;
+  // A run's anchors become polished samples, and its triplet takes their targets.
+  auto adopt_polished = [&](DenseRun& run, const SparseMap& polished, const SparseMap& triplet) {
+    run.anchors = polished;
     run.triplet = triplet;
     for (VertexMatch& m : run.triplet)
       for (const VertexMatch& p : run.anchors)
@@ -240,11 +242,12 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     std::vector<int> triplet_targets;
     for (const VertexMatch& m : run.triplet) triplet_targets.push_back(m.target);
     T->ensure_rows(triplet_targets);
+  };
+  // The dense map at the samples of a run whose anchors are polished samples, and its orientation.
+  auto at_polished = [&](DenseRun& run, const PolishResult& polished, const SparseMap& triplet) {
+    adopt_polished(run, polished.map, triplet);
     run.dense = dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources);
-    SparseMap at_samples;
-    for (int v : S->samples.sources)
-      if (const int t = run.dense.map[static_cast<std::size_t>(v)]; t >= 0) at_samples.push_back({v, t, 0});
-    run.orientation = orientation_agreement(*S, *T, at_samples);
+    run.orientation = orientation_at_samples(run.dense);
   };
   // Symmetric-flip check (not in the paper): a left-right flip is an isometry of a symmetric body, so
   // D_iso cannot reject it, but it reverses the surface orientation.
@@ -329,13 +332,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     } else {
       r.polished = polish_samples(*S, *T, best_run.anchors, o.polish, &rows);
     }
-    best_run.anchors = r.polished.map;
-    for (VertexMatch& m : best_run.triplet)
-      for (const VertexMatch& p : best_run.anchors)
-        if (p.source == m.source) m.target = p.target;
-    std::vector<int> triplet_targets;
-    for (const VertexMatch& m : best_run.triplet) triplet_targets.push_back(m.target);
-    T->ensure_rows(triplet_targets);
+    adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
     best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
     say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),

@@ -226,18 +226,31 @@ TEST(BruteForce, SpareExtremitiesAddEveryInjectionAndKeepTheAnswer) {
 namespace reodesic {
 namespace {
 
+// The demo's figure in its bent pose, and the same with a hand-to-hip tunnel, with the identity on the
+// shared vertices as truth.
+struct TunnelPair {
+  Mesh bent, tunnel;
+  std::vector<std::pair<int, int>> truth;
+};
+TunnelPair tunnel_figure_pair() {
+  TunnelPair p;
+  FigureOptions options;
+  options.pose = 1.0;
+  p.bent = articulated_figure(options);
+  options.tunnel = true;
+  p.tunnel = articulated_figure(options);
+  for (int v : referenced_vertices(p.tunnel))
+    if (v < p.bent.num_vertices()) p.truth.emplace_back(v, v);
+  return p;
+}
+
 TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
   // The hand-to-hip tunnel makes the left hand less extreme: on the tunnel shape it drops out of the
   // first five farthest-point samples and no permutation of the five has three right matches. With two
   // spare extremities on each side the brute force finds the right map again.
-  FigureOptions options;
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  options.tunnel = true;
-  const Mesh tunnel = articulated_figure(options);
-  std::vector<std::pair<int, int>> truth;
-  for (int v : referenced_vertices(tunnel))
-    if (v < bent.num_vertices()) truth.emplace_back(v, v);
+  const TunnelPair p = tunnel_figure_pair();
+  const Mesh &bent = p.bent, &tunnel = p.tunnel;
+  const auto& truth = p.truth;
   MatchOptions o;
   o.spare_extremities = SpareExtremities::Always;
   o.order_finalists_by_refined_distortion = false;
@@ -253,14 +266,9 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
 TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   // Without spares every finalist of the tunnel pair is wrong (D_grd 32.7 before the twins); the
   // reflected twin of one of them is right (3.6, NOTES.md section 19).
-  FigureOptions options;
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  options.tunnel = true;
-  const Mesh tunnel = articulated_figure(options);
-  std::vector<std::pair<int, int>> truth;
-  for (int v : referenced_vertices(tunnel))
-    if (v < bent.num_vertices()) truth.emplace_back(v, v);
+  const TunnelPair p = tunnel_figure_pair();
+  const Mesh &bent = p.bent, &tunnel = p.tunnel;
+  const auto& truth = p.truth;
   const MatchResult r = match(tunnel, bent, {});
   const EvalResult e = evaluate_map(bent, r.map, truth);
   EXPECT_TRUE(r.twin);
