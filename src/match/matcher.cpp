@@ -257,7 +257,8 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   bool have_polished = false;
   const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   PolishRowCache rows(*T);  // shared by every polishing run of this match
-  if (o.polish.enabled && o.select_polished) {
+  // The twins and the orientation test are both flip alleviation: off with it (Table 2's ablation).
+  if (o.polish.enabled && o.select_polished && o.orientation_check) {
     // Every finalist is polished, and so is its reflected twin (chirality.h): rebuilt from its triplet
     // alone, on the side of the triplet that the source sample lies on. A finalist that is the
     // front-back mirror image of the right map through the right triplet (FAUST: 6 of 10 pairs)
