@@ -173,7 +173,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"M = 7", {"-M", "7"}},
       {"N = 100", {"-N", "100"}},
       {"plain geodesics", {"--plain-geodesics"}},
-      {"paper's selection", {"--select-geodesic", "false", "--select-refined", "1", "--orientation-tries", "1"}},
+      {"paper's selection", {"--select-geodesic", "false", "--select-refined", "1", "--orientation-tries", "1", "--reflected-twins", "false"}},
       {"paper's dense map", {"--dense-heat", "--dense-rho", "0.95"}},
   };
   return configs;
