@@ -1,9 +1,9 @@
 #include "reodesic/match/chirality.h"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
-#include <limits>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 

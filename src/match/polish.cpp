@@ -35,7 +35,6 @@ void PolishRowCache::require(const std::vector<int>& vertices) {
     rows_.emplace(missing[k], std::move(fresh[k]));
     order_.push_back(missing[k]);
   }
-  ++computed_;
   computed_rows_ += missing.size();
   // Drop the oldest rows that are not wanted now until the cache fits again.
   if (rows_.size() > capacity_) {

@@ -56,7 +56,7 @@ class PolishRowCache {
   std::size_t capacity_;
   std::map<int, std::vector<float>> rows_;
   std::deque<int> order_;  // insertion order, oldest first
-  std::size_t computed_ = 0, computed_rows_ = 0;
+  std::size_t computed_rows_ = 0;
 };
 
 // `start`: matches whose targets have distance rows on T (a robust map: the refined sparse map's
