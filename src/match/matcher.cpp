@@ -350,6 +350,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   r.dense = std::move(best_run.dense);
   r.orientation = best_run.orientation;
   r.twin = best_run.twin;
+  r.polish_rows = rows.computed_rows();
   r.map = r.dense.map;
   r.times.dense = since(t0);
   r.times.total = since(start);
@@ -419,7 +420,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                    {"distortion", r.polished.distortion},
                    {"residual", r.polished.residual},
                    {"sweeps", r.polished.sweeps},
-                   {"moved_last_sweep", r.polished.moved_last}};
+                   {"moved_last_sweep", r.polished.moved_last},
+                   {"geodesic_rows", r.polish_rows}};
   j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};
   j["dense"] = {{"source_vertices", r.source_vertices},

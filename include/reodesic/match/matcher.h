@@ -103,6 +103,7 @@ struct MatchResult {
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin
+  std::size_t polish_rows = 0;          // Dijkstra rows computed by all polishing runs (their main cost)
   std::vector<double> heat_times;
   StageTimes times;
   int source_vertices = 0, target_vertices = 0;
