@@ -1,5 +1,6 @@
 // The matcher on cases with a known answer, and one real pair end to end.
 #include <filesystem>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -121,14 +122,25 @@ TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
   EXPECT_THROW(match(tiny, tiny, {}), InvalidInputError);
 }
 
+// One pair of a set in ../shared/data: the meshes and the truth file "<source>__<target>.txt"; empty
+// when the set is not there.
+struct RealPair {
+  Mesh source, target;
+  std::vector<std::pair<int, int>> truth;
+};
+std::optional<RealPair> real_pair(const std::string& set, const std::string& source, const std::string& target,
+                                  const std::string& extension) {
+  const std::filesystem::path dir = std::filesystem::path(REODESIC_DATA_DIR) / set;
+  if (!std::filesystem::exists(dir / "pairs.tsv")) return std::nullopt;
+  return RealPair{read_mesh(dir / "meshes" / (source + extension)), read_mesh(dir / "meshes" / (target + extension)),
+                  read_truth(dir / "truth" / (source + "__" + target + ".txt"))};
+}
+
 TEST(Matcher, RealScapePairWithinBound) {
-  const std::filesystem::path dir = std::filesystem::path(REODESIC_DATA_DIR) / "scape";
-  if (!std::filesystem::exists(dir / "pairs.tsv")) GTEST_SKIP() << "no ../shared/data/scape";
-  const Mesh source = read_mesh(dir / "meshes/mesh000.off");
-  const Mesh target = read_mesh(dir / "meshes/mesh001.off");
-  const auto truth = read_truth(dir / "truth/mesh000__mesh001.txt");
-  const MatchResult r = match(source, target, {});
-  const EvalResult e = evaluate_map(target, r.map, truth);
+  const auto p = real_pair("scape", "mesh000", "mesh001", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchResult r = match(p->source, p->target, {});
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_LT(e.d_grd, 2.3);  // 1.83 with the polished samples, 2.66 without; the paper's SCAPE mean is 1.13
 }
@@ -138,13 +150,10 @@ TEST(Matcher, RealScapePairWithinBound) {
 // front-back flips (0.75-0.83, which passes the flip check). Only the reflected twin of a mirrored
 // finalist is right: D_grd 49.3 without twins, 1.7 with them (NOTES.md section 19).
 TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
-  const std::filesystem::path dir = std::filesystem::path(REODESIC_DATA_DIR) / "faust";
-  if (!std::filesystem::exists(dir / "pairs.tsv")) GTEST_SKIP() << "no ../shared/data/faust";
-  const Mesh source = read_mesh(dir / "meshes/tr_reg_010.ply");
-  const Mesh target = read_mesh(dir / "meshes/tr_reg_011.ply");
-  const auto truth = read_truth(dir / "truth/tr_reg_010__tr_reg_011.txt");
-  const MatchResult r = match(source, target, {});
-  const EvalResult e = evaluate_map(target, r.map, truth);
+  const auto p = real_pair("faust", "tr_reg_010", "tr_reg_011", ".ply");
+  if (!p) GTEST_SKIP() << "no ../shared/data/faust";
+  const MatchResult r = match(p->source, p->target, {});
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_TRUE(r.twin);
   EXPECT_GT(r.orientation, 0.9);
   EXPECT_LT(e.unmatched_share, 0.05);
