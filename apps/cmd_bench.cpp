@@ -18,6 +18,7 @@
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/atomic_file.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/match/truth_isometry.h"
 #include "reodesic/noise/perturb.h"
 #include "reodesic/viz/curve_plot.h"
 
@@ -83,19 +84,22 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
+constexpr double kFarOff = 0.15;  // mean error / sqrt(target area) beyond which a map counts as far off
+
 // Matches and evaluates every pair; prints a row per pair when `rows` is set.
 SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const MatchOptions& options,
-                   const std::optional<PerturbOptions>& noise, bool rows) {
+                   const std::optional<PerturbOptions>& noise, bool rows, bool isometry = false) {
   if (rows)
-    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
-               "sparse", "refined", "seconds");
+    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}{}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
+               "sparse", "refined", "seconds", isometry ? "  truth    map" : "");
   std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d, reversed;
   std::vector<std::vector<double>> curves;
   std::vector<double> thresholds;
   std::ostringstream csv;
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
-         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense,orientation\n";
-  int failed = 0;
+         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense,orientation,"
+         "truth_seeded,truth_polished,map_seeded,map_polished\n";
+  int failed = 0, far_off = 0, far_off_data = 0;
   for (const Pair& p : pairs) {
     const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
                              std::filesystem::path(p.target).stem().string();
@@ -114,9 +118,24 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       const EvalResult e = evaluate_map(target, r.map, truth);
       const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
       const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
+      // Optional diagnosis (truth_isometry.h): the polished distortion of the truth against the map's.
+      std::string iso_text, iso_csv = ",,,";
+      if (isometry) {
+        TruthIsometryOptions io;
+        io.shape = options.shape;
+        io.polish = options.polish;
+        const TruthIsometry ti = truth_isometry(source, target, r.map, truth, io);
+        // Far off: a mean error beyond 0.15 sqrt(area), well past where a right but imprecise map lies.
+        if (e.d_area > kFarOff) {
+          ++far_off;
+          far_off_data += ti.map_polished < ti.truth_polished;
+        }
+        iso_text = fmt::format(" {:>6.2f} {:>6.2f}", ti.truth_polished, ti.map_polished);
+        iso_csv = fmt::format("{:.4f},{:.4f},{:.4f},{:.4f}", ti.truth_seeded, ti.truth_polished, ti.map_seeded, ti.map_polished);
+      }
       if (rows) {
-        fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", name, source.num_vertices(),
-                   target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs);
+        fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}{}\n", name, source.num_vertices(),
+                   target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs, iso_text);
         std::fflush(stdout);
       }
       d_grd.push_back(e.d_grd);
@@ -128,10 +147,10 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       curves.push_back(e.fractions);
       thresholds = e.thresholds;
       const StageTimes& t = r.times;
-      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{}\n",
                          name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
                          r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense,
-                         r.orientation);
+                         r.orientation, iso_csv);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.
       ++failed;
@@ -144,6 +163,10 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
                100 * mean_of(unmatched), mean_of(sparse_d), mean_of(refined_d), mean_of(seconds));
     fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
                100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
+    if (isometry)
+      fmt::print("{} pairs far off (mean error > {} sqrt(area)); on {} of them the map is more isometric than the truth "
+                 "(polished distortion), so an isometry score cannot prefer the truth\n",
+                 far_off, kFarOff, far_off_data);
   }
   return {mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), mean_of(reversed), thresholds,
           mean_curve(curves), csv.str()};
@@ -204,7 +227,7 @@ void register_bench(CLI::App& app) {
     std::string set, out, perturb, curves;
     std::vector<std::string> extra;
     int limit = 0;
-    bool complete = false, ablation = false;
+    bool complete = false, ablation = false, isometry = false;
   };
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand("bench", "Match and evaluate every pair of a data set laid out as in ../shared/data");
@@ -216,6 +239,9 @@ void register_bench(CLI::App& app) {
   sub->add_option("--perturb", args->perturb, "add noise to every source: tunnels=K,glue=K,seed=S (see `reodesic perturb`)");
   sub->add_option("--curves", args->curves, "write the set's mean error-fraction curve (one per configuration with --ablation) to PREFIX.csv and PREFIX.svg");
   sub->add_flag("--ablation", args->ablation, "the paper's Table 2: every configuration over the set, one summary row each");
+  sub->add_flag("--truth-isometry", args->isometry,
+                "also polish the samples from their true images and from the map's, and print both distortions (in "
+                "mean edge lengths): where the map's is lower, the pair favours the wrong map over the truth");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
     MatchOptions options;
@@ -233,7 +259,7 @@ void register_bench(CLI::App& app) {
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
     if (!args->ablation) {
-      const SetSummary summary = run_set(dir, pairs, options, noise, true);
+      const SetSummary summary = run_set(dir, pairs, options, noise, true, args->isometry);
       if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << summary.csv; });
       if (!args->curves.empty())
         write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : ""), summary.thresholds,

@@ -1,14 +1,18 @@
-// reodesic eval TARGET MAP TRUTH [--json] [--curve CSV] [--html REPORT --source SOURCE]: measures a map against ground truth.
+// reodesic eval TARGET MAP TRUTH [--json] [--curve CSV] [--html REPORT --source SOURCE] [--isometry --source SOURCE]:
+// measures a map against ground truth.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fmt/core.h>
 
 #include "commands.h"
+#include "reodesic/core/errors.h"
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/match/truth_isometry.h"
 #include "reodesic/viz/html_report.h"
 
 namespace reodesic::cli {
@@ -16,7 +20,7 @@ namespace {
 
 struct EvalArgs {
   std::string target, map, truth, curve, html, source;
-  bool json = false;
+  bool json = false, isometry = false;
   int threads = 0;
 };
 
@@ -53,7 +57,12 @@ void register_eval(CLI::App& app) {
   sub->add_option("--curve", args->curve, "write the error-fraction curve as CSV (threshold,fraction)");
   auto* html = sub->add_option("--html", args->html,
                                "write a self-contained HTML report: colours through the map, error heat map, curve");
-  html->needs(sub->add_option("--source", args->source, "source mesh (required with --html: the colours come from it)"));
+  auto* source_option = sub->add_option("--source", args->source, "source mesh (required with --html and --isometry)");
+  html->needs(source_option);
+  sub->add_flag("--isometry", args->isometry,
+                "also polish the source's 50 farthest-point samples from their true images and from the map's, and print "
+                "both distortions: where the map's is lower, an isometry score prefers it to the truth")
+      ->needs(source_option);
   sub->add_option("--threads", args->threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   sub->callback([args] {
     if (!args->html.empty()) require_html_viewer();
@@ -73,10 +82,29 @@ void register_eval(CLI::App& app) {
                            args->map + " (" + args->source + " -> " + args->target + ")"};
       write_html_report(args->html, report);
     }
-    if (args->json)
-      fmt::print("{}\n", to_json(result).dump(2));
-    else
-      print_text(result);
+    nlohmann::json json = to_json(result);
+    std::optional<TruthIsometry> iso;
+    if (args->isometry) {
+      const Mesh source_mesh = read_mesh(args->source);
+      try {
+        iso = truth_isometry(source_mesh, target, map, truth);
+      } catch (const InvalidInputError& e) {
+        throw InvalidInputError(args->map + ": " + e.what());
+      }
+      json["isometry"] = {{"samples", iso->samples},         {"truth_seeded", iso->truth_seeded},
+                          {"truth_polished", iso->truth_polished}, {"map_seeded", iso->map_seeded},
+                          {"map_polished", iso->map_polished},     {"truth_polish_drift", iso->truth_polish_drift}};
+    }
+    if (args->json) {
+      fmt::print("{}\n", json.dump(2));
+      return;
+    }
+    print_text(result);
+    if (iso)
+      fmt::print("sample distortion  truth {:.3f} -> {:.3f} polished, map {:.3f} -> {:.3f} polished (mean edge lengths, {} "
+                 "samples): {}\n",
+                 iso->truth_seeded, iso->truth_polished, iso->map_seeded, iso->map_polished, iso->samples,
+                 iso->map_polished < iso->truth_polished ? "the map is the better isometry" : "the truth is the better isometry");
   });
 }
 

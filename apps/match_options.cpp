@@ -18,6 +18,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--rho", o.sparse.filter.rho, "reodesic-ratio filter threshold, Eq. (11) (paper: 0.95)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--dense-rho", o.dense.filter.rho, "reodesic-ratio threshold of the dense stage (the paper: 0.95, as --rho)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--ratio-slack", o.sparse.filter.ratio_slack_edges, "absolute slack of the ratio filter, in mean edge lengths")->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  app.add_option("--dense-ratio-slack", f.dense_ratio_slack, "absolute slack of the dense stage's ratio filter, in mean edge lengths (default: as --ratio-slack)")->check(CLI::Range(0.0, 1e6));
   app.add_option("--hks-tolerance", o.sparse.filter.hks_tolerance, "HKS filter: skip when descriptors differ by more (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--dense-hks-tolerance", o.dense.filter.hks_tolerance, "HKS filter of the dense stage (paper: 0.1, as --hks-tolerance)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--polish-sweeps", o.polish.max_sweeps, "most sweeps of the sample polishing (not in the paper)")->capture_default_str()->check(CLI::Range(0, 1000));
@@ -62,7 +63,7 @@ void apply_flags(MatchOptions& o, const MatchFlags& f) {
   o.dense.filter.reodesic_filter = o.sparse.filter.reodesic_filter;
   o.dense.filter.hks_filter = o.sparse.filter.hks_filter;
   o.polish.enabled = !f.no_polish;
-  o.dense.filter.ratio_slack_edges = o.sparse.filter.ratio_slack_edges;
+  o.dense.filter.ratio_slack_edges = f.dense_ratio_slack >= 0 ? f.dense_ratio_slack : o.sparse.filter.ratio_slack_edges;
   o.dense.consistency_filter = !f.no_consistency;
   o.refine.zeta_fraction = o.dense.zeta_fraction;
   o.reodesics = !f.plain_geodesics;

@@ -11,6 +11,7 @@ struct MatchFlags {
   bool no_refine = false, no_flip = false, no_reodesic_filter = false, no_hks_filter = false;
   bool no_consistency = false, plain_geodesics = false, complete = false, dense_geodesic = false, dense_heat = false;
   bool no_polish = false;
+  double dense_ratio_slack = -1;  // < 0: the same as --ratio-slack
   int threads = 0;
 };
 
