@@ -124,14 +124,19 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
         TruthIsometryOptions io;
         io.shape = options.shape;
         io.polish = options.polish;
-        const TruthIsometry ti = truth_isometry(source, target, r.map, truth, io);
-        // Far off: a mean error beyond 0.15 sqrt(area), well past where a right but imprecise map lies.
-        if (e.d_area > kFarOff) {
-          ++far_off;
-          far_off_data += ti.map_polished < ti.truth_polished;
+        try {
+          const TruthIsometry ti = truth_isometry(source, target, r.map, truth, io);
+          // Far off: a mean error beyond 0.15 sqrt(area), well past where a right but imprecise map lies.
+          if (e.d_area > kFarOff) {
+            ++far_off;
+            far_off_data += ti.map_polished < ti.truth_polished;
+          }
+          iso_text = fmt::format(" {:>6.2f} {:>6.2f}", ti.truth_polished, ti.map_polished);
+          iso_csv = fmt::format("{:.4f},{:.4f},{:.4f},{:.4f}", ti.truth_seeded, ti.truth_polished, ti.map_seeded,
+                                ti.map_polished);
+        } catch (const InvalidInputError&) {  // too few samples with a true image: the pair still counts
+          iso_text = "    n/a    n/a";
         }
-        iso_text = fmt::format(" {:>6.2f} {:>6.2f}", ti.truth_polished, ti.map_polished);
-        iso_csv = fmt::format("{:.4f},{:.4f},{:.4f},{:.4f}", ti.truth_seeded, ti.truth_polished, ti.map_seeded, ti.map_polished);
       }
       if (rows) {
         fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}{}\n", name, source.num_vertices(),
