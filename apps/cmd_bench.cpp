@@ -113,7 +113,10 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
         source = std::move(noisy.mesh);
       }
       const auto start = std::chrono::steady_clock::now();
-      const MatchResult r = match(source, target, options);
+      MatchOptions named = options;
+      named.source_name = (dir / p.source).string();
+      named.target_name = (dir / p.target).string();
+      const MatchResult r = match(source, target, named);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const EvalResult e = evaluate_map(target, r.map, truth);
       const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);

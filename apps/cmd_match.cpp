@@ -38,6 +38,8 @@ void register_match(CLI::App& app) {
     if (!args->quiet) args->options.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
     const Mesh source = read_mesh(args->source);
     const Mesh target = read_mesh(args->target);
+    args->options.source_name = args->source;
+    args->options.target_name = args->target;
     const MatchResult result = match(source, target, args->options);
     write_map(args->map, result.map);
     if (!args->report.empty()) {

@@ -64,8 +64,17 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
 
   // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
   std::unique_ptr<ShapeData> S, T;
-  tbb::parallel_invoke([&] { S = std::make_unique<ShapeData>(source, o.shape); },
-                       [&] { T = std::make_unique<ShapeData>(target, o.shape); });
+  // A shape the method cannot serve (fewer vertices than samples, no area) is named in the error.
+  auto prepare = [&](const Mesh& mesh, const std::string& name) {
+    try {
+      return std::make_unique<ShapeData>(mesh, o.shape);
+    } catch (const InvalidInputError& e) {
+      throw InvalidInputError(name + ": " + e.what());
+    } catch (const SolverError& e) {
+      throw SolverError(name + ": " + e.what());
+    }
+  };
+  tbb::parallel_invoke([&] { S = prepare(source, o.source_name); }, [&] { T = prepare(target, o.target_name); });
   r.heat_times = shared_heat_times(*S, *T, o.heat);
   S->set_heat_times(r.heat_times);
   T->set_heat_times(r.heat_times);

@@ -120,6 +120,16 @@ TEST(Matcher, CompleteMatchesEveryVertex) {
 TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
   const Mesh tiny = icosphere(0);  // 12 vertices < N = 50
   EXPECT_THROW(match(tiny, tiny, {}), InvalidInputError);
+  // The error names the shape that cannot be served.
+  MatchOptions named;
+  named.source_name = "big.off";
+  named.target_name = "tiny.off";
+  try {
+    match(test::spiky_sphere(3), tiny, named);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("tiny.off: ", 0), 0u) << e.what();
+  }
 }
 
 // One pair of a set in ../shared/data: the meshes and the truth file "<source>__<target>.txt"; empty

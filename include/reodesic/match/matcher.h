@@ -79,6 +79,8 @@ struct MatchOptions {
   bool reflected_twins = true;
   double twin_chirality_min = 0.2;  // chirality magnitude a seed of a twin needs
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
+  // Names that errors about one shape start with (the command line passes the file names).
+  std::string source_name = "source", target_name = "target";
 };
 
 struct StageTimes {
