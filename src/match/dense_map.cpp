@@ -5,12 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <queue>
 #include <span>
 #include <cstdlib>
 
 #include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 
+#include "reodesic/core/errors.h"
 #include "reodesic/spectral/spectrum.h"
 
 namespace reodesic {
@@ -180,11 +182,94 @@ class AnchorSpaceIndex {
   std::unique_ptr<Tree> tree_;
 };
 
+// DenseOptions::refine_anchors: each matched image moves, within a geodesic ball around it, to the
+// vertex that best fits the distances to the images of the vertex's nearest anchors.
+void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anchors, const DenseOptions& options,
+                    std::vector<int>& map) {
+  SparseMap distinct;  // the supplemented robust map repeats matches; each source once here
+  for (const VertexMatch& m : anchors)
+    if (std::none_of(distinct.begin(), distinct.end(), [&](const VertexMatch& d) { return d.source == m.source; }))
+      distinct.push_back(m);
+  const int A = static_cast<int>(distinct.size());
+  const int K = std::min(options.refine_anchors, A);
+  if (K < 3) return;
+  std::vector<const double*> as, at;
+  for (const VertexMatch& m : distinct) {
+    as.push_back(S.row(m.source));
+    at.push_back(T.row(m.target));
+  }
+  const int VS = S.num_vertices(), VT = T.num_vertices();
+  const double radius = options.refine_radius * T.sampling_radius;
+  const double sigma = S.sampling_radius, power = options.anchor_weight_power;
+  std::vector<int> refined(map);
+  tbb::parallel_for(tbb::blocked_range<int>(0, VS, 256), [&](const tbb::blocked_range<int>& r) {
+    std::vector<double> dist(static_cast<std::size_t>(VT), std::numeric_limits<double>::infinity());
+    std::vector<int> touched;
+    std::vector<std::pair<double, int>> near(static_cast<std::size_t>(A));
+    std::vector<double> want(static_cast<std::size_t>(K)), weight(static_cast<std::size_t>(K));
+    std::vector<const double*> rows(static_cast<std::size_t>(K));
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (int v = r.begin(); v < r.end(); ++v) {
+      const int start = map[static_cast<std::size_t>(v)];
+      if (start < 0) continue;
+      for (int a = 0; a < A; ++a) near[static_cast<std::size_t>(a)] = {as[static_cast<std::size_t>(a)][v], a};
+      std::partial_sort(near.begin(), near.begin() + K, near.end());
+      if (!std::isfinite(near[static_cast<std::size_t>(K - 1)].first)) continue;  // another component
+      for (int k = 0; k < K; ++k) {
+        const auto [d, a] = near[static_cast<std::size_t>(k)];
+        want[static_cast<std::size_t>(k)] = d;
+        weight[static_cast<std::size_t>(k)] = std::pow(sigma / (d + sigma), power);
+        rows[static_cast<std::size_t>(k)] = at[static_cast<std::size_t>(a)];
+      }
+      auto cost = [&](int u) {
+        double c = 0;
+        for (int k = 0; k < K; ++k) {
+          const double t = rows[static_cast<std::size_t>(k)][u];
+          c += weight[static_cast<std::size_t>(k)] * (std::isfinite(t) ? std::abs(want[static_cast<std::size_t>(k)] - t) : 1.0);
+        }
+        return c;
+      };
+      // Dijkstra from the image, bounded by the radius; the image itself first, so it stays on ties.
+      double best = std::numeric_limits<double>::infinity();
+      int arg = start;
+      dist[static_cast<std::size_t>(start)] = 0;
+      touched.push_back(start);
+      queue.push({0.0, start});
+      while (!queue.empty()) {
+        const auto [d, u] = queue.top();
+        queue.pop();
+        if (d > dist[static_cast<std::size_t>(u)]) continue;
+        const double c = cost(u);
+        if (c < best) {
+          best = c;
+          arg = u;
+        }
+        for (int e = T.graph.offsets[static_cast<std::size_t>(u)]; e < T.graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+          const int x = T.graph.neighbors[static_cast<std::size_t>(e)];
+          const double nd = d + T.graph.lengths[static_cast<std::size_t>(e)];
+          if (nd <= radius && nd < dist[static_cast<std::size_t>(x)]) {
+            if (!std::isfinite(dist[static_cast<std::size_t>(x)])) touched.push_back(x);
+            dist[static_cast<std::size_t>(x)] = nd;
+            queue.push({nd, x});
+          }
+        }
+      }
+      for (int u : touched) dist[static_cast<std::size_t>(u)] = std::numeric_limits<double>::infinity();
+      touched.clear();
+      refined[static_cast<std::size_t>(v)] = arg;
+    }
+  });
+  map = std::move(refined);
+}
+
 }  // namespace
 
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
                       const SparseMap& triplet, const DenseOptions& options, std::span<const int> only) {
   const int VS = S.num_vertices(), VT = T.num_vertices();
+  if (S.hks.size() != VS || T.hks.size() != VT || triplet.size() != 3)
+    throw Error("internal: dense_map needs both shapes' heat times set (ShapeData::set_heat_times) and a triplet");
   std::vector<int> anchor_s, anchor_t;
   for (const VertexMatch& m : anchors) {
     anchor_s.push_back(m.source);
@@ -362,6 +447,8 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       out.map[static_cast<std::size_t>(v)] = arg;
     });
   }
+  if (options.refine_anchors > 0 && only.empty()) refine_locally(S, T, anchors, options, out.map);
+
   double total = 0;
   for (int v : sources) {
     total += counts[static_cast<std::size_t>(v)];

@@ -320,7 +320,9 @@ TEST(DenseMap, OnlySomeVerticesGivesTheFullMapsTargetsThere) {
   for (const VertexMatch& a : anchors) targets.push_back(a.target);
   T.ensure_rows(targets);
   const SparseMap triplet(anchors.begin(), anchors.begin() + 3);
-  const DenseResult full = dense_map(S, T, anchors, triplet, {});
+  DenseOptions unrefined;  // `only` maps without the local refinement, which needs the full map
+  unrefined.refine_anchors = 0;
+  const DenseResult full = dense_map(S, T, anchors, triplet, unrefined);
   ASSERT_LT(full.unmatched, S.num_vertices() / 10);  // a real map, so the comparison means something
   const std::vector<int> some{5, 17, 400, 1234, 2000};
   const DenseResult part = dense_map(S, T, anchors, triplet, {}, some);

@@ -33,6 +33,15 @@ struct DenseOptions {
   // SCAPE 000->001 with polished samples: D_grd 1.94 / 1.80 / 1.76 at p = 1 / 2 / 3 (NOTES.md).
   double anchor_weight_power = 2.0;
   double trim_keep = 1.0;           // AnchorDistances: mean over the closest share of the anchors (1 = all)
+  // Local refinement of the full dense map (not in the paper): each matched vertex's image moves, within
+  // the geodesic ball of refine_radius target sampling radii around it, to the vertex whose distances
+  // to the images of the vertex's refine_anchors nearest anchors agree best (weighted L1, weights as
+  // above). The dense choice compares all anchors, and on a pose that is not isometric the far ones
+  // pull an image off; the nearest ones bend least. Prototype on fixed maps (NOTES.md section 22):
+  // FAUST 000->001 2.53 -> 1.95, SCAPE 000->001 1.83 -> 1.62, 007->008 9.63 -> 9.53; in the matcher
+  // FAUST mean / median 8.61 / 2.64 -> 8.13 / 2.14, SCAPE 19.29 / 8.27 -> 18.94 / 8.16. 0 = off.
+  int refine_anchors = 16;
+  double refine_radius = 1.0;     // 0.5: FAUST 8.18 / 2.27, 1.0: 8.13 / 2.14 (mean / median), 2.0: as 1.0
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape
   bool complete = false;            // match every vertex (for benchmarks that need full maps)
@@ -49,7 +58,8 @@ struct DenseResult {
 // `anchors`: phi'_robust with repeats (Section 4.7); `triplet`: the winner triplet phi*_brute3. Every
 // anchor and triplet vertex must have distance rows on its shape. With `only`, just those source
 // vertices are matched (the others stay -1 and count as unmatched); each gets the same target as in
-// the full map, at the cost of its own candidates' backward matches only.
+// the full map, at the cost of its own candidates' backward matches only (and without the local
+// refinement, which only the full map gets).
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
                       const SparseMap& triplet, const DenseOptions& options, std::span<const int> only = {});
 
