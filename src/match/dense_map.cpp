@@ -199,7 +199,9 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
     at.push_back(T.row(m.target));
   }
   const int VS = S.num_vertices(), VT = T.num_vertices();
-  const double radius = options.refine_radius * T.sampling_radius;
+  // The ball's vertex count grows with #V / N; capped in edge lengths, the cost stays linear in #V
+  // (TOSCA michael, 52K vertices: dense stage 10 s before the refinement, 67 s uncapped).
+  const double radius = std::min(options.refine_radius * T.sampling_radius, options.refine_max_edges * T.mean_edge);
   const double sigma = S.sampling_radius, power = options.anchor_weight_power;
   std::vector<int> refined(map);
   tbb::parallel_for(tbb::blocked_range<int>(0, VS, 256), [&](const tbb::blocked_range<int>& r) {

@@ -42,6 +42,7 @@ struct DenseOptions {
   // FAUST mean / median 8.61 / 2.64 -> 8.13 / 2.14, SCAPE 19.29 / 8.27 -> 18.94 / 8.16. 0 = off.
   int refine_anchors = 16;
   double refine_radius = 1.0;     // 0.5: FAUST 8.18 / 2.27, 1.0: 8.13 / 2.14 (mean / median), 2.0: as 1.0
+  double refine_max_edges = 12;   // and at most this many mean edge lengths (the cost at high resolution)
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape
   bool complete = false;            // match every vertex (for benchmarks that need full maps)
