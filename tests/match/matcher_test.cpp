@@ -152,13 +152,16 @@ TEST(Matcher, RealScapePairWithinBound) {
   const MatchResult r = match(p->source, p->target, {});
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.unmatched_share, 0.05);
-  EXPECT_LT(e.d_grd, 2.3);  // 1.83 with the polished samples, 2.66 without; the paper's SCAPE mean is 1.13
+  // 1.74 with the dense map's local refinement, 1.83 without, 2.66 without polishing; the paper's
+  // SCAPE mean is 1.13.
+  EXPECT_LT(e.d_grd, 2.1);
 }
 
 // FAUST tr_reg_010 -> 011: every finalist is either the front-back mirror image of the right map
 // through the right triplet (orientation agreement 0.14-0.20) or the composition of left-right and
 // front-back flips (0.75-0.83, which passes the flip check). Only the reflected twin of a mirrored
-// finalist is right: D_grd 49.3 without twins, 1.7 with them (NOTES.md section 19).
+// finalist is right: D_grd 49.3 without twins, 1.7 with them (NOTES.md section 19), and 1.1 with the
+// dense map's local refinement as well (NOTES.md section 22).
 TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   const auto p = real_pair("faust", "tr_reg_010", "tr_reg_011", ".ply");
   if (!p) GTEST_SKIP() << "no ../shared/data/faust";
@@ -167,7 +170,12 @@ TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   EXPECT_TRUE(r.twin);
   EXPECT_GT(r.orientation, 0.9);
   EXPECT_LT(e.unmatched_share, 0.05);
-  EXPECT_LT(e.d_grd, 3.0);
+  EXPECT_LT(e.d_grd, 2.0);
+  MatchOptions unrefined;
+  unrefined.dense.refine_anchors = 0;
+  const EvalResult before = evaluate_map(p->target, match(p->source, p->target, unrefined).map, p->truth);
+  EXPECT_LT(e.d_grd, before.d_grd - 0.2);  // the same map, more precise
+  EXPECT_EQ(e.unmatched_share, before.unmatched_share);
 }
 
 }  // namespace
@@ -284,14 +292,14 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
 
 TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   // Without spares every finalist of the tunnel pair is wrong (D_grd 32.7 before the twins); the
-  // reflected twin of one of them is right (3.6, NOTES.md section 19).
+  // reflected twin of one of them is right (3.6, NOTES.md section 19; 2.95 with the dense refinement).
   const TunnelPair p = tunnel_figure_pair();
   const Mesh &bent = p.bent, &tunnel = p.tunnel;
   const auto& truth = p.truth;
   const MatchResult r = match(tunnel, bent, {});
   const EvalResult e = evaluate_map(bent, r.map, truth);
   EXPECT_TRUE(r.twin);
-  EXPECT_LT(e.d_grd, 5.0);
+  EXPECT_LT(e.d_grd, 4.0);
   EXPECT_LT(e.unmatched_share, 0.05);
   MatchOptions no_twins;
   no_twins.reflected_twins = false;
