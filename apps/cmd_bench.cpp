@@ -205,7 +205,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"N = 100", {"-N", "100"}},
       {"plain geodesics", {"--plain-geodesics"}},
       {"paper's selection", {"--select-geodesic", "false", "--select-refined", "1", "--orientation-tries", "1", "--reflected-twins", "false"}},
-      {"paper's dense map", {"--dense-heat", "--dense-rho", "0.95"}},
+      {"paper's dense map", {"--dense-heat", "--dense-rho", "0.95", "--dense-refine-anchors", "0"}},
   };
   return configs;
 }
