@@ -49,7 +49,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--dense-geodesic-vectors", f.dense_geodesic, "dense map by unit geodesic vectors to the anchors (L_inf)");
   app.add_option("--neighbours", o.dense.neighbours, "dense candidates: nearest neighbours in anchor-distance space")->capture_default_str()->check(CLI::Range(1, 100000));
   app.add_option("--dense-refine-anchors", o.dense.refine_anchors, "dense map: nearest anchors of the local refinement (0 = off; not in the paper)")->capture_default_str()->check(CLI::Range(0, 100000));
-  app.add_option("--dense-refine-radius", o.dense.refine_radius, "dense map: local refinement within this many target sampling radii")->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  app.add_option("--dense-refine-radius", o.dense.refine_radius, "dense map: local refinement within this many target sampling radii (and at most 12 mean edge lengths)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--trim-keep", o.dense.trim_keep, "share of anchors kept in the trimmed mean of the dense distances")->capture_default_str()->check(CLI::Range(0.01, 1.0));
   app.add_flag("--complete", f.complete, "match every source vertex (no -1 in the map)");
   app.add_option("--threads", f.threads, "worker threads (0 = all cores); the map does not depend on it")->capture_default_str()->check(CLI::Range(0, 1024));
