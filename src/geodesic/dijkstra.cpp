@@ -101,6 +101,36 @@ std::vector<int> GeodesicTable::path(int row, int v) const {
   return chain;
 }
 
+std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius) {
+  // One distance array per thread, reset after each call through the vertices it touched: a ball
+  // costs its own size, not #V (the dense refinement asks for one per vertex).
+  thread_local std::vector<double> dist;
+  if (dist.size() < static_cast<std::size_t>(graph.num_vertices()))
+    dist.assign(static_cast<std::size_t>(graph.num_vertices()), kUnreachable);
+  std::vector<int> ball;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  dist[static_cast<std::size_t>(center)] = 0.0;
+  ball.push_back(center);
+  heap.push({0.0, center});
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > dist[static_cast<std::size_t>(v)]) continue;
+    for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
+      const int w = graph.neighbors[static_cast<std::size_t>(e)];
+      const double nd = d + graph.lengths[static_cast<std::size_t>(e)];
+      if (nd > radius || nd >= dist[static_cast<std::size_t>(w)]) continue;
+      if (dist[static_cast<std::size_t>(w)] == kUnreachable) ball.push_back(w);
+      dist[static_cast<std::size_t>(w)] = nd;
+      heap.push({nd, w});
+    }
+  }
+  for (int v : ball) dist[static_cast<std::size_t>(v)] = kUnreachable;
+  std::sort(ball.begin(), ball.end());
+  return ball;
+}
+
 GeodesicTable geodesic_table(const EdgeGraph& graph, std::span<const int> sources) {
   for (int s : sources) check_vertex(graph, s, "geodesic_table");
   GeodesicTable table;

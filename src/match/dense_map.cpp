@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <queue>
 #include <span>
 #include <cstdlib>
 
@@ -198,20 +197,16 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
     as.push_back(S.row(m.source));
     at.push_back(T.row(m.target));
   }
-  const int VS = S.num_vertices(), VT = T.num_vertices();
+  const int VS = S.num_vertices();
   // The ball's vertex count grows with #V / N; capped in edge lengths, the cost stays linear in #V
   // (TOSCA michael, 52K vertices: dense stage 10 s before the refinement, 67 s uncapped).
   const double radius = std::min(options.refine_radius * T.sampling_radius, options.refine_max_edges * T.mean_edge);
   const double sigma = S.sampling_radius, power = options.anchor_weight_power;
   std::vector<int> refined(map);
   tbb::parallel_for(tbb::blocked_range<int>(0, VS, 256), [&](const tbb::blocked_range<int>& r) {
-    std::vector<double> dist(static_cast<std::size_t>(VT), std::numeric_limits<double>::infinity());
-    std::vector<int> touched;
     std::vector<std::pair<double, int>> near(static_cast<std::size_t>(A));
     std::vector<double> want(static_cast<std::size_t>(K)), weight(static_cast<std::size_t>(K));
     std::vector<const double*> rows(static_cast<std::size_t>(K));
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
     for (int v = r.begin(); v < r.end(); ++v) {
       const int start = map[static_cast<std::size_t>(v)];
       if (start < 0) continue;
@@ -232,33 +227,16 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
         }
         return c;
       };
-      // Dijkstra from the image, bounded by the radius; the image itself first, so it stays on ties.
-      double best = std::numeric_limits<double>::infinity();
+      // The image itself first, so that it stays on ties.
+      double best = cost(start);
       int arg = start;
-      dist[static_cast<std::size_t>(start)] = 0;
-      touched.push_back(start);
-      queue.push({0.0, start});
-      while (!queue.empty()) {
-        const auto [d, u] = queue.top();
-        queue.pop();
-        if (d > dist[static_cast<std::size_t>(u)]) continue;
+      for (int u : geodesic_ball(T.graph, start, radius)) {
         const double c = cost(u);
         if (c < best) {
           best = c;
           arg = u;
         }
-        for (int e = T.graph.offsets[static_cast<std::size_t>(u)]; e < T.graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
-          const int x = T.graph.neighbors[static_cast<std::size_t>(e)];
-          const double nd = d + T.graph.lengths[static_cast<std::size_t>(e)];
-          if (nd <= radius && nd < dist[static_cast<std::size_t>(x)]) {
-            if (!std::isfinite(dist[static_cast<std::size_t>(x)])) touched.push_back(x);
-            dist[static_cast<std::size_t>(x)] = nd;
-            queue.push({nd, x});
-          }
-        }
       }
-      for (int u : touched) dist[static_cast<std::size_t>(u)] = std::numeric_limits<double>::infinity();
-      touched.clear();
       refined[static_cast<std::size_t>(v)] = arg;
     }
   });

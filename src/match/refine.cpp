@@ -4,42 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <queue>
-#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 
 namespace reodesic {
 namespace {
-
-// The geodesic ball of `radius` around `center` (Dijkstra stopped at the radius).
-std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius) {
-  std::unordered_map<int, double> dist;  // the ball is small: no #V-sized array per call
-  std::vector<int> ball;
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-  dist[center] = 0.0;
-  heap.push({0.0, center});
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[v]) continue;
-    ball.push_back(v);
-    for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
-      const int w = graph.neighbors[static_cast<std::size_t>(e)];
-      const double nd = d + graph.lengths[static_cast<std::size_t>(e)];
-      if (nd > radius) continue;
-      auto [it, inserted] = dist.try_emplace(w, nd);
-      if (inserted || nd < it->second) {
-        it->second = nd;
-        heap.push({nd, w});
-      }
-    }
-  }
-  std::sort(ball.begin(), ball.end());
-  ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
-  return ball;
-}
 
 void append_unique(SparseMap& into, const SparseMap& from) {
   for (const VertexMatch& m : from)

@@ -330,3 +330,21 @@ TEST(BarycentricGeodesic, WeightsAndAccuracy) {
 
 }  // namespace
 }  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+TEST(GeodesicBall, IsExactlyTheVerticesWithinTheRadiusInVertexOrder) {
+  const EdgeGraph g = build_edge_graph(icosphere(3));
+  const std::vector<double> d = dijkstra(g, 17);
+  const double radius = 0.3;
+  std::vector<int> expected;
+  for (int v = 0; v < g.num_vertices(); ++v)
+    if (d[static_cast<std::size_t>(v)] <= radius) expected.push_back(v);
+  ASSERT_GT(expected.size(), 5u);
+  EXPECT_EQ(geodesic_ball(g, 17, radius), expected);
+  EXPECT_EQ(geodesic_ball(g, 17, 0.0), std::vector<int>{17});
+}
+
+}  // namespace
+}  // namespace reodesic

@@ -24,6 +24,10 @@ using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 std::vector<double> dijkstra(const EdgeGraph& graph, int source, std::span<const int> stop_after = {},
                              std::vector<int>* predecessor = nullptr);
 
+// The vertices within geodesic distance `radius` of `center` (Dijkstra stopped at the radius), in
+// ascending vertex order. The ball is small: no #V-sized array is allocated per call.
+std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius);
+
 struct GeodesicTable {
   std::vector<int> sources;  // N source vertices, row r of the tables belongs to sources[r]
   RowMatrixXd dist;          // N by #V geodesic distances g(sources[r], v); kUnreachable if none
