@@ -63,6 +63,14 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   r.target_vertices = target.num_vertices();
 
   // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
+  const int chi_s = mesh_info(source).euler_characteristic, chi_t = mesh_info(target).euler_characteristic;
+  const bool topology_differs = chi_s != chi_t;
+  o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
+  o.shape.extremity_rule = o.extremities == ExtremityChoice::AgdMaxima ||
+                                   (o.extremities == ExtremityChoice::AgdWhenTopologyDiffers && topology_differs)
+                               ? ExtremityRule::AgdMaxima
+                               : ExtremityRule::Farthest;
+  r.extremity_rule = o.shape.extremity_rule;
   std::unique_ptr<ShapeData> S, T;
   // A shape the method cannot serve (fewer vertices than samples, no area) is named in the error.
   auto prepare = [&](const Mesh& mesh, const std::string& name) {
@@ -86,8 +94,6 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
 
   // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
   auto t0 = Clock::now();
-  const int chi_s = mesh_info(source).euler_characteristic, chi_t = mesh_info(target).euler_characteristic;
-  const bool topology_differs = chi_s != chi_t;
   if (o.spare_extremities == SpareExtremities::WhenTopologyDiffers && topology_differs && o.spare_noisy_side_only) {
     // A tunnel or glue lowers the Euler characteristic: the spares come from the noisier shape only.
     o.brute.widen_source = chi_s < chi_t;
@@ -113,9 +119,9 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     }
   }
   r.times.brute = since(t0);
-  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities ({:.3f} s)",
+  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {} ({:.3f} s)",
                   r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
-                  r.times.brute));
+                  r.extremity_rule == ExtremityRule::AgdMaxima ? "AGD maxima" : "farthest point", r.times.brute));
 
   // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
   t0 = Clock::now();
@@ -384,6 +390,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"M", o.brute.num_extremities},
       {"c", o.brute.keep},
       {"spare_extremities", r.spare_extremities},
+      {"extremity_rule", r.extremity_rule == ExtremityRule::AgdMaxima ? "agd maxima" : "farthest point"},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
       {"rho", o.sparse.filter.rho},

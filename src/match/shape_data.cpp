@@ -143,6 +143,14 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   sampling.num_samples = options.num_samples;
   sampling.seed_vertex = seed_vertex(mesh, components);
   samples = farthest_point_sampling(graph, sampling);
+  if (options.extremity_rule == ExtremityRule::AgdMaxima && options.num_extremities > 0) {
+    // AGD from a first farthest-point pass, its local maxima within a sampling radius as the
+    // extremities, and the samples drawn again from them (AGD below is then that of the final samples).
+    const Eigen::VectorXd first_agd = average_geodesic_distance(samples);
+    sampling.first = agd_extremities(graph, first_agd, options.num_extremities,
+                                     options.extremity_radius * reodesic::sampling_radius(samples));
+    samples = farthest_point_sampling(graph, sampling);
+  }
   sample_row_.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
   for (int r = 0; r < samples.num_sources(); ++r) sample_row_[static_cast<std::size_t>(sample_vertex(r))] = r;
   agd = average_geodesic_distance(samples);

@@ -1,8 +1,10 @@
 // Farthest-point sampling (Eldar et al. 1997; Section 4.5) and AGD (Hilaga et al. 2001; Section 4.9).
 #include "reodesic/sampling/farthest_point.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reodesic/core/errors.h"
@@ -51,7 +53,12 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
   // min over chosen samples of g(s, v): the quantity whose argmax is the next sample.
   std::vector<double> cover;
   std::vector<int> pred;
-  int next = argmax_finite(from_seed, not_chosen);
+  std::vector<int> first;
+  for (int v : options.first)
+    if (v >= 0 && v < n && std::isfinite(from_seed[v]) && std::find(first.begin(), first.end(), v) == first.end())
+      first.push_back(v);
+  if (static_cast<int>(first.size()) > N) first.resize(static_cast<std::size_t>(N));
+  int next = first.empty() ? argmax_finite(from_seed, not_chosen) : first[0];
   for (int k = 0; k < N; ++k) {
     chosen[next] = 1;
     table.sources.push_back(next);
@@ -62,9 +69,49 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
       cover = row;
     else
       for (int v = 0; v < n; ++v) cover[v] = std::min(cover[v], row[v]);
-    if (k + 1 < N) next = argmax_finite(cover, not_chosen);
+    if (k + 1 < static_cast<int>(first.size())) next = first[static_cast<std::size_t>(k) + 1];
+    else if (k + 1 < N) next = argmax_finite(cover, not_chosen);
   }
   return table;
+}
+
+double sampling_radius(const GeodesicTable& table) {
+  double sum = 0;
+  int count = 0;
+  for (int r = 0; r < table.num_sources(); ++r) {
+    double nearest = kUnreachable;
+    for (int q = 0; q < table.num_sources(); ++q)
+      if (q != r) nearest = std::min(nearest, table.dist(r, table.sources[static_cast<std::size_t>(q)]));
+    if (std::isfinite(nearest)) {
+      sum += nearest;
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius) {
+  const int n = graph.num_vertices();
+  // "u beats v": a larger AGD, or the same AGD at a lower index (a strict total order: one maximum per plateau).
+  auto beats = [&](int u, int v) { return std::isfinite(agd[u]) && (agd[u] > agd[v] || (agd[u] == agd[v] && u < v)); };
+  std::vector<std::pair<double, int>> maxima;
+  for (int v = 0; v < n; ++v) {
+    if (!std::isfinite(agd[v])) continue;
+    bool peak = true;  // the one-ring first: it rules out nearly every vertex before any ball is grown
+    for (int e = graph.offsets[static_cast<std::size_t>(v)]; peak && e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e)
+      peak = !beats(graph.neighbors[static_cast<std::size_t>(e)], v);
+    if (!peak) continue;
+    for (int u : geodesic_ball(graph, v, radius))
+      if (beats(u, v)) {
+        peak = false;
+        break;
+      }
+    if (peak) maxima.emplace_back(-agd[v], v);
+  }
+  std::sort(maxima.begin(), maxima.end());  // descending AGD, ties to the lower index
+  std::vector<int> out;
+  for (std::size_t i = 0; i < maxima.size() && static_cast<int>(out.size()) < count; ++i) out.push_back(maxima[i].second);
+  return out;
 }
 
 Eigen::VectorXd average_geodesic_distance(const GeodesicTable& table) {

@@ -134,5 +134,91 @@ TEST(AverageGeodesicDistance, LargestAtExtremities) {
   EXPECT_GT(agd[nx - 1], 1.5 * agd[mid]);
 }
 
+TEST(FarthestPointSampling, StartsFromTheGivenFirstSamples) {
+  // The given vertices come first, in their order (duplicates and vertices of another component
+  // dropped); the farthest-point rule continues from them, so sample 3 is the vertex farthest from both.
+  const int nx = 21, ny = 13;
+  const Mesh one = grid(nx, ny);
+  Mesh two = one;  // a second, disjoint copy of the grid
+  two.V.conservativeResize(2 * one.num_vertices(), 3);
+  two.V.bottomRows(one.num_vertices()) = one.V.rowwise() + Eigen::RowVector3d(100, 0, 0);
+  two.F.conservativeResize(2 * one.num_faces(), 3);
+  two.F.bottomRows(one.num_faces()) = one.F.array() + one.num_vertices();
+  const EdgeGraph g = build_edge_graph(two);
+  SamplingOptions o;
+  o.num_samples = 4;
+  const int centre = (ny / 2) * nx + nx / 2, corner = 0;
+  o.first = {centre, one.num_vertices() + 5, centre, corner};
+  const GeodesicTable t = farthest_point_sampling(g, o);
+  ASSERT_EQ(t.num_sources(), 4);
+  EXPECT_EQ(t.sources[0], centre);
+  EXPECT_EQ(t.sources[1], corner);
+  // Sample 2 is the vertex of the first grid farthest from both given samples.
+  double cover2 = 0;
+  for (int v = 0; v < one.num_vertices(); ++v) cover2 = std::max(cover2, std::min(t.dist(0, v), t.dist(1, v)));
+  EXPECT_EQ(std::min(t.dist(0, t.sources[2]), t.dist(1, t.sources[2])), cover2);
+  EXPECT_NE(t.sources[3], t.sources[2]);
+  for (int k = 0; k < 4; ++k) EXPECT_LT(t.sources[k], one.num_vertices());
+  EXPECT_EQ(t.dist(0, centre), 0.0);  // each row is the distance field of its own sample
+  EXPECT_EQ(t.dist(1, corner), 0.0);
+}
+
+TEST(AgdExtremities, OneMaximumAtEachEndOfAStrip) {
+  // On a 41 x 5 strip AGD peaks at the corners; within a radius wider than the strip the two corners of
+  // an end are one peak, so however many extremities are asked for there are exactly two, one per end.
+  const int nx = 41, ny = 5;
+  const EdgeGraph g = build_edge_graph(grid(nx, ny));
+  SamplingOptions o;
+  o.num_samples = 20;
+  const Eigen::VectorXd agd = average_geodesic_distance(farthest_point_sampling(g, o));
+  const std::vector<int> e = agd_extremities(g, agd, 5, 6.0);
+  ASSERT_EQ(e.size(), 2u);
+  std::set<int> ends;
+  for (int v : e) ends.insert(v % nx);
+  EXPECT_EQ(ends, (std::set<int>{0, nx - 1}));
+  EXPECT_GE(agd[e[0]], agd[e[1]]);  // largest first
+  // With a radius of one edge every corner is its own peak (the grid is symmetric up to ties, which
+  // go to the lower index), and the count caps the answer.
+  EXPECT_EQ(agd_extremities(g, agd, 3, 1.0).size(), 3u);
+  EXPECT_TRUE(agd_extremities(g, agd, 0, 6.0).empty());
+}
+
+TEST(AgdExtremities, SurviveATunnelThatFarthestPointSamplingDoesNot) {
+  // The figure's second pose with and without a tube from the left hand to the left hip (vertex ids
+  // shared). Without it both rules give the two hands, the two feet and the head. With it the tube
+  // shortens every path to the left hand, farthest-point sampling puts two of its five samples
+  // on the torso, and AGD maxima keep four of the five extremities (all but the left hand, whose tip
+  // is no longer a maximum: the tube makes it nearer to everything than the elbow).
+  FigureOptions f;
+  f.pose = 1.0;
+  const Mesh clean = normalize_unit_area(articulated_figure(f)).mesh;
+  f.tunnel = true;
+  const Mesh noisy = normalize_unit_area(articulated_figure(f)).mesh;
+  const EdgeGraph gc = build_edge_graph(clean), gn = build_edge_graph(noisy);
+  const GeodesicTable tc = farthest_point_sampling(gc), tn = farthest_point_sampling(gn);
+  const double radius = sampling_radius(tc);
+  const std::vector<int> ec = agd_extremities(gc, average_geodesic_distance(tc), 5, radius);
+  const std::vector<int> en = agd_extremities(gn, average_geodesic_distance(tn), 5, sampling_radius(tn));
+  ASSERT_EQ(ec.size(), 5u);
+  ASSERT_EQ(en.size(), 5u);
+  // How many of `found` lie within a sampling radius (on the clean figure) of a clean extremity.
+  std::vector<std::vector<double>> from_clean;
+  for (int v : ec) from_clean.push_back(dijkstra(gc, v));
+  auto agreeing = [&](const std::vector<int>& found) {
+    int n = 0;
+    for (int v : found) {
+      double best = kUnreachable;
+      for (const auto& row : from_clean) best = std::min(best, row[static_cast<std::size_t>(v)]);
+      n += best < radius;
+    }
+    return n;
+  };
+  const std::vector<int> fps_clean(tc.sources.begin(), tc.sources.begin() + 5);
+  const std::vector<int> fps_noisy(tn.sources.begin(), tn.sources.begin() + 5);
+  EXPECT_EQ(agreeing(fps_clean), 5);
+  EXPECT_EQ(agreeing(en), 4);
+  EXPECT_LE(agreeing(fps_noisy), 3);
+}
+
 }  // namespace
 }  // namespace reodesic

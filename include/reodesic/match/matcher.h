@@ -32,6 +32,13 @@ enum class SpareExtremities {
   Always,
 };
 
+// Which rule picks the extremities (ShapeOptions::extremity_rule) for a pair.
+enum class ExtremityChoice {
+  Farthest,                // the paper: the first M farthest-point samples
+  AgdMaxima,               // the local maxima of AGD on both shapes
+  AgdWhenTopologyDiffers,  // AGD maxima when the Euler characteristics differ (a tunnel or glue), else farthest
+};
+
 struct MatchOptions {
   ShapeOptions shape;             // N = 50 samples, E = 15 eigenpairs
   HeatTimeOptions heat;
@@ -46,6 +53,13 @@ struct MatchOptions {
   // 43.6) but TOPKIDS worse (28.6 -> 45.8) and clean SCAPE much worse when always on (18.3 -> 35.3):
   // more initialisations, more wrong ones that win on D_iso (NOTES.md section 16).
   SpareExtremities spare_extremities = SpareExtremities::Never;
+  // The true image of a source extremity lies within a sampling radius of a target extremity far more
+  // often with AGD maxima: SCAPE 52 -> 60 of 60, FAUST 45 -> 50 of 50, TOSCA 21 -> 28 of 30, TOPKIDS
+  // 51 -> 61 of 75, SCAPE with 3 tunnels 42 -> 51 of 60. But exact extremities make the symmetric flips
+  // exact too, and the clean sets lose more pairs to flips than they gain (SCAPE mean D_grd 18.9 ->
+  // 26.7, TOSCA 9.6 -> 47.6; FAUST 8.1 -> 6.8), while SCAPE with 3 tunnels gains (29.8 -> 24.9):
+  // there the farthest-point rule puts two of five extremities on the torso (NOTES.md section 23).
+  ExtremityChoice extremities = ExtremityChoice::AgdWhenTopologyDiffers;
   int spare_count = 2;            // how many spare extremities when they are used
   bool spare_noisy_side_only = false;  // WhenTopologyDiffers: spares from the lower-Euler-characteristic shape only
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
@@ -91,6 +105,7 @@ struct MatchResult {
   std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
+  ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int winner_candidate = -1;            // which initialisation produced the sparse map
   std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order

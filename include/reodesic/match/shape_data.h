@@ -18,9 +18,19 @@
 
 namespace reodesic {
 
+// Which samples come first, as the extremities the brute force permutes (Section 4.5).
+enum class ExtremityRule {
+  Farthest,   // the paper: the first M farthest-point samples
+  AgdMaxima,  // the local maxima of AGD, largest first; the farthest-point rule continues from them
+};
+
 struct ShapeOptions {
   int num_samples = 50;       // N = 50 farthest-point samples (Section 4.5)
   SpectrumOptions spectrum;   // E = 15 eigenpairs (Section 4.4)
+  // The paper's rule by default; the matcher chooses per pair (MatchOptions::extremities).
+  ExtremityRule extremity_rule = ExtremityRule::Farthest;
+  int num_extremities = 5;      // how many AGD maxima lead the samples (the matcher sets M plus spares)
+  double extremity_radius = 1.0;  // a maximum beats every vertex within this many sampling radii
 };
 
 struct ShapeTimes {
@@ -68,7 +78,7 @@ class ShapeData {
   Spectrum spectrum;
   std::vector<double> heat_times;
   Eigen::VectorXd hks;        // f of Section 4.8: HKS averaged over the heat times, divided by its max
-  GeodesicTable samples;      // FPS samples in order; the first M are the extremities
+  GeodesicTable samples;      // FPS samples in order; the first M are the extremities (ExtremityRule)
   Eigen::VectorXd agd;        // average geodesic distance to the samples (Section 4.9)
   std::unique_ptr<BarycentricGeodesic> barycentric;  // Eqs. (12)-(13)
   double max_geodesic = 0;    // largest sample-to-vertex geodesic (the diameter estimate behind zeta)

@@ -1,6 +1,8 @@
 #pragma once
 // Farthest-point sampling [Eldar et al. 1997] on the edge graph (Section 4.5) and the average geodesic
 // distance descriptor (AGD, Hilaga et al. 2001; Section 4.9).
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "reodesic/geodesic/dijkstra.h"
@@ -10,6 +12,9 @@ namespace reodesic {
 struct SamplingOptions {
   int num_samples = 50;  // N = 50 (Section 4.5)
   int seed_vertex = 0;   // the "arbitrary" initial vertex; the first sample is the vertex farthest from it
+  // Taken as the first samples, in this order (e.g. the extremities of agd_extremities()); the
+  // farthest-point rule continues from them. Vertices outside the seed's component are skipped.
+  std::vector<int> first;
 };
 
 // Returns the samples in order (table.sources) with their geodesic table. The first sample is the
@@ -18,6 +23,17 @@ struct SamplingOptions {
 // Only the connected component of the seed vertex is sampled (vertices of other components are
 // unreachable). Throws InvalidInputError when that component has fewer vertices than num_samples.
 GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOptions& options = {});
+
+// Mean over the table's samples of the distance to the nearest other sample (the sampling radius
+// sigma of Eq. 12).
+double sampling_radius(const GeodesicTable& table);
+
+// The extremities as the local maxima of AGD: vertices whose AGD is the largest within geodesic
+// distance `radius` (ties to the lower index), by descending AGD, at most `count` of them. Not the
+// paper's rule (its first M farthest-point samples): a tunnel or a glued contact shortens the distances
+// to a limb, and farthest-point sampling then skips its tip for a point on the torso, while the tip
+// stays a local maximum of AGD (NOTES.md section 23).
+std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius);
 
 // AGD per vertex estimated from the samples: mean of g(s, v) over the table's rows (unreachable rows
 // ignored; kUnreachable if none reach v).
