@@ -16,6 +16,7 @@
 #include "reodesic/core/errors.h"
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
+#include "reodesic/eval/reflection.h"
 #include "reodesic/io/atomic_file.h"
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/match/truth_isometry.h"
@@ -76,6 +77,10 @@ struct SetSummary {
   // symmetric flips of the paper's Table 2 "% flips", measured without symmetry files (the sets here
   // have none); it also counts front-back reversals, which are no symmetry of the truth.
   double reversed_share = 0;
+  // With a symmetry of the targets (--symmetry): the share of pairs closer to the mirrored truth than
+  // to the truth (the paper's "% flips"), the mean of each pair's lower D_grd of the two (flips accepted)
+  // and the mean over the pairs that are not flipped. -1 without a symmetry.
+  double flipped_share = -1, mean_flips_accepted = -1, mean_not_flipped = -1;
   std::vector<double> thresholds, curve;  // the set's error-fraction curve: the mean over its pairs
   std::string csv;
 };
@@ -88,17 +93,18 @@ constexpr double kFarOff = 0.15;  // mean error / sqrt(target area) beyond which
 
 // Matches and evaluates every pair; prints a row per pair when `rows` is set.
 SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const MatchOptions& options,
-                   const std::optional<PerturbOptions>& noise, bool rows, bool isometry = false) {
+                   const std::optional<PerturbOptions>& noise, bool rows, bool isometry = false,
+                   const std::vector<int>* symmetry = nullptr) {
   if (rows)
-    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}{}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
-               "sparse", "refined", "seconds", isometry ? "  truth    map" : "");
-  std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d, reversed;
+    fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}{}{}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
+               "sparse", "refined", "seconds", symmetry ? "   mirror" : "", isometry ? "  truth    map" : "");
+  std::vector<double> d_grd, unmatched, seconds, sparse_d, refined_d, reversed, flipped, accepted, not_flipped;
   std::vector<std::vector<double>> curves;
   std::vector<double> thresholds;
   std::ostringstream csv;
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
          "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_dense,orientation,"
-         "truth_seeded,truth_polished,map_seeded,map_polished\n";
+         "truth_seeded,truth_polished,map_seeded,map_polished,d_grd_mirrored,flipped\n";
   int failed = 0, far_off = 0, far_off_data = 0;
   for (const Pair& p : pairs) {
     const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
@@ -121,6 +127,20 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       const EvalResult e = evaluate_map(target, r.map, truth);
       const double ds = sparse_d_grd(target, source.num_vertices(), r.sparse.map, truth);
       const double dr = sparse_d_grd(target, source.num_vertices(), r.refined.map, truth);
+      // Against the truth mirrored on the target: a flipped map is nearer to it than to the truth.
+      std::string mirror_text, mirror_csv = ",";
+      if (symmetry) {
+        if (static_cast<int>(symmetry->size()) != target.num_vertices())
+          throw InvalidInputError(fmt::format("--symmetry has {} vertices, the target {} has {}", symmetry->size(),
+                                              (dir / p.target).string(), target.num_vertices()));
+        const EvalResult m = evaluate_map(target, r.map, mirrored_truth(truth, *symmetry));
+        const bool flip = m.d_grd < e.d_grd;
+        flipped.push_back(flip ? 1.0 : 0.0);
+        accepted.push_back(std::min(m.d_grd, e.d_grd));
+        if (!flip) not_flipped.push_back(e.d_grd);
+        mirror_text = fmt::format(" {:>8.3f}{}", m.d_grd, flip ? "F" : " ");
+        mirror_csv = fmt::format("{:.5f},{}", m.d_grd, flip ? 1 : 0);
+      }
       // Optional diagnosis (truth_isometry.h): the polished distortion of the truth against the map's.
       std::string iso_text, iso_csv = ",,,";
       if (isometry) {
@@ -143,7 +163,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       }
       if (rows) {
         fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}{}\n", name, source.num_vertices(),
-                   target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs, iso_text);
+                   target.num_vertices(), e.d_grd, 100 * e.unmatched_share, ds, dr, secs, mirror_text + iso_text);
         std::fflush(stdout);
       }
       d_grd.push_back(e.d_grd);
@@ -155,10 +175,10 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       curves.push_back(e.fractions);
       thresholds = e.thresholds;
       const StageTimes& t = r.times;
-      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{}\n",
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{}\n",
                          name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
                          r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.dense,
-                         r.orientation, iso_csv);
+                         r.orientation, iso_csv, mirror_csv);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.
       ++failed;
@@ -171,13 +191,24 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
                100 * mean_of(unmatched), mean_of(sparse_d), mean_of(refined_d), mean_of(seconds));
     fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "median", "", "", median(d_grd),
                100 * median(unmatched), median(sparse_d), median(refined_d), median(seconds));
+    if (symmetry && !flipped.empty())
+      fmt::print("flipped (nearer the mirrored truth, F): {:.0f} of {} pairs ({:.1f} %); mean D_grd with flips accepted "
+                 "(each pair's lower of the two) {:.3f}; mean over the {} pairs not flipped {:.3f}\n",
+                 mean_of(flipped) * static_cast<double>(flipped.size()), flipped.size(), 100 * mean_of(flipped),
+                 mean_of(accepted), not_flipped.size(), mean_of(not_flipped));
     if (isometry)
       fmt::print("{} pairs far off (mean error > {} sqrt(area)); on {} of them the map is more isometric than the truth "
                  "(polished distortion), so an isometry score cannot prefer the truth\n",
                  far_off, kFarOff, far_off_data);
   }
-  return {mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), mean_of(reversed), thresholds,
-          mean_curve(curves), csv.str()};
+  SetSummary out{mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), mean_of(reversed), -1, -1, -1,
+                 thresholds, mean_curve(curves), csv.str()};
+  if (symmetry && !flipped.empty()) {
+    out.flipped_share = mean_of(flipped);
+    out.mean_flips_accepted = mean_of(accepted);
+    out.mean_not_flipped = not_flipped.empty() ? -1 : mean_of(not_flipped);
+  }
+  return out;
 }
 
 // Parses match options (as after `--`) on top of defaults.
@@ -233,7 +264,7 @@ void write_curves(const std::string& prefix, const std::string& title, const std
 
 void register_bench(CLI::App& app) {
   struct Args {
-    std::string set, out, perturb, curves;
+    std::string set, out, perturb, curves, symmetry;
     std::vector<std::string> extra;
     int limit = 0;
     bool complete = false, ablation = false, isometry = false;
@@ -251,6 +282,9 @@ void register_bench(CLI::App& app) {
   sub->add_flag("--truth-isometry", args->isometry,
                 "also polish the samples from their true images and from the map's, and print both distortions (in "
                 "mean edge lengths): where the map's is lower, the pair favours the wrong map over the truth");
+  sub->add_option("--symmetry", args->symmetry,
+                  "the targets' mirror symmetry (from `reodesic symmetry`, on vertex ids all targets share): also "
+                  "D_grd against the mirrored truth, the flipped pairs and the mean with flips accepted");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
     MatchOptions options;
@@ -267,18 +301,22 @@ void register_bench(CLI::App& app) {
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
+    std::optional<std::vector<int>> symmetry;
+    if (!args->symmetry.empty()) symmetry = read_map(args->symmetry);
+    const std::vector<int>* sym = symmetry ? &*symmetry : nullptr;
     if (!args->ablation) {
-      const SetSummary summary = run_set(dir, pairs, options, noise, true, args->isometry);
+      const SetSummary summary = run_set(dir, pairs, options, noise, true, args->isometry, sym);
       if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << summary.csv; });
       if (!args->curves.empty())
         write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : ""), summary.thresholds,
                      {{"default", summary.curve}});
       return;
     }
-    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9} {:>9}\n", "configuration", "mean D_grd", "median", "unmatched", "reversed",
-               "seconds");
+    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9} {:>9}{}\n", "configuration", "mean D_grd", "median", "unmatched", "reversed",
+               "seconds", sym ? "    flips  accepted" : "");
     std::ostringstream csv;
-    csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,reversed_share,mean_seconds\n";
+    csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,reversed_share,mean_seconds,flipped_share,"
+           "mean_d_grd_flips_accepted\n";
     std::vector<CurveSeries> series;
     std::vector<double> thresholds;
     for (const auto& [name, words] : ablation_configurations()) {
@@ -289,12 +327,17 @@ void register_bench(CLI::App& app) {
       parse_match_words(all, o, f);
       f.complete = f.complete || args->complete;
       apply_flags(o, f);
-      const SetSummary summary = run_set(dir, pairs, o, noise, false);
-      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>8.0f}% {:>9.2f}\n", name, summary.mean_d_grd,
-                 summary.median_d_grd, 100 * summary.mean_unmatched, 100 * summary.reversed_share, summary.mean_seconds);
+      const SetSummary summary = run_set(dir, pairs, o, noise, false, false, sym);
+      const std::string flips = summary.flipped_share < 0 ? std::string()
+                                                          : fmt::format(" {:>7.0f}% {:>9.3f}", 100 * summary.flipped_share,
+                                                                        summary.mean_flips_accepted);
+      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>8.0f}% {:>9.2f}{}\n", name, summary.mean_d_grd,
+                 summary.median_d_grd, 100 * summary.mean_unmatched, 100 * summary.reversed_share, summary.mean_seconds, flips);
       std::fflush(stdout);
-      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", name, summary.mean_d_grd, summary.median_d_grd,
-                         summary.mean_unmatched, summary.reversed_share, summary.mean_seconds);
+      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{},{}\n", name, summary.mean_d_grd, summary.median_d_grd,
+                         summary.mean_unmatched, summary.reversed_share, summary.mean_seconds,
+                         summary.flipped_share < 0 ? "" : fmt::format("{:.5f}", summary.flipped_share),
+                         summary.flipped_share < 0 ? "" : fmt::format("{:.5f}", summary.mean_flips_accepted));
       if (!summary.thresholds.empty()) {
         thresholds = summary.thresholds;
         series.push_back({name, summary.curve});

@@ -11,6 +11,7 @@
 #include "reodesic/core/errors.h"
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
+#include "reodesic/eval/reflection.h"
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/match/truth_isometry.h"
 #include "reodesic/viz/html_report.h"
@@ -19,7 +20,7 @@ namespace reodesic::cli {
 namespace {
 
 struct EvalArgs {
-  std::string target, map, truth, curve, html, source;
+  std::string target, map, truth, curve, html, source, symmetry;
   bool json = false, isometry = false;
   int threads = 0;
 };
@@ -63,6 +64,9 @@ void register_eval(CLI::App& app) {
                 "also polish the source's 50 farthest-point samples from their true images and from the map's, and print "
                 "both distortions: where the map's is lower, an isometry score prefers it to the truth")
       ->needs(source_option);
+  sub->add_option("--symmetry", args->symmetry,
+                  "the target's mirror symmetry (from `reodesic symmetry`): also D_grd against the mirrored truth, and "
+                  "whether the map is flipped (nearer the mirrored truth)");
   sub->add_option("--threads", args->threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   sub->callback([args] {
     if (!args->html.empty()) require_html_viewer();
@@ -83,6 +87,18 @@ void register_eval(CLI::App& app) {
       write_html_report(args->html, report);
     }
     nlohmann::json json = to_json(result);
+    std::optional<EvalResult> mirrored;
+    if (!args->symmetry.empty()) {
+      const std::vector<int> symmetry = read_map(args->symmetry);
+      if (static_cast<int>(symmetry.size()) != target.num_vertices())
+        throw InvalidInputError(fmt::format("{}: {} lines, but the target {} has {} vertices", args->symmetry,
+                                            symmetry.size(), args->target, target.num_vertices()));
+      EvalOptions mo = options;
+      mo.truth_name = args->truth + " mirrored by " + args->symmetry;
+      mirrored = evaluate_map(target, map, mirrored_truth(truth, symmetry), mo);
+      json["mirrored"] = to_json(*mirrored, false);
+      json["flipped"] = mirrored->d_grd < result.d_grd;
+    }
     std::optional<TruthIsometry> iso;
     if (args->isometry) {
       const Mesh source_mesh = read_mesh(args->source);
@@ -100,6 +116,9 @@ void register_eval(CLI::App& app) {
       return;
     }
     print_text(result);
+    if (mirrored)
+      fmt::print("mirrored truth     D_grd {:.4f}: {}\n", mirrored->d_grd,
+                 mirrored->d_grd < result.d_grd ? "flipped (nearer the mirrored truth)" : "not flipped");
     if (iso)
       fmt::print("sample distortion  truth {:.3f} -> {:.3f} polished, map {:.3f} -> {:.3f} polished (mean edge lengths, {} "
                  "samples): {}\n",

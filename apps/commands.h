@@ -10,5 +10,6 @@ void register_demo(CLI::App& app);
 void register_match(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_perturb(CLI::App& app);
+void register_symmetry(CLI::App& app);
 
 }  // namespace reodesic::cli

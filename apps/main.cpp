@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   reodesic::cli::register_match(app);
   reodesic::cli::register_bench(app);
   reodesic::cli::register_perturb(app);
+  reodesic::cli::register_symmetry(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -344,6 +344,56 @@ TEST(EvalCommand, ExitCodesAndOutputs) {
   EXPECT_NE(r.code, 3);
 }
 
+TEST(EvalCommand, SymmetryFileAndFlippedMaps) {
+  // The 3 x 3 grid's vertices are mirror-symmetric through its middle column, its middle row and its
+  // diagonals (its own plane fixes every vertex and does not count).
+  const TempDir dir;
+  const fs::path target = dir / "grid.off";
+  write_mesh(target, grid3());
+  const fs::path out = dir / "out.txt", sym = dir / "grid.sym";
+  CliRun r = run_cli("symmetry " + target.string() + " -o " + sym.string(), out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(sym);
+  std::vector<int> mirror;
+  for (int v; in >> v;) mirror.push_back(v);
+  ASSERT_EQ(mirror.size(), 9u);
+  // Whichever plane it is: an involution that is not the identity and keeps every distance.
+  const Mesh g = grid3();
+  int moved = 0;
+  for (int v = 0; v < 9; ++v) {
+    ASSERT_GE(mirror[v], 0);
+    EXPECT_EQ(mirror[mirror[v]], v);
+    moved += mirror[v] != v;
+    for (int w = 0; w < 9; ++w)
+      EXPECT_NEAR((g.V.row(mirror[v]) - g.V.row(mirror[w])).norm(), (g.V.row(v) - g.V.row(w)).norm(), 1e-9);
+  }
+  EXPECT_GE(moved, 6);
+  // A map equal to the mirrored truth is flipped, with D_grd 0 against the mirrored truth.
+  std::string identity_truth, mirrored_map;
+  for (int v = 0; v < 9; ++v) {
+    identity_truth += std::to_string(v) + " " + std::to_string(v) + "\n";
+    mirrored_map += std::to_string(mirror[v]) + "\n";
+  }
+  const fs::path truth = dir.file("truth.txt", identity_truth), map = dir.file("map.txt", mirrored_map);
+  r = run_cli("eval " + target.string() + " " + map.string() + " " + truth.string() + " --json --symmetry " + sym.string(), out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["d_grd"].get<double>(), 0.5);
+  EXPECT_EQ(j["mirrored"]["d_grd"].get<double>(), 0.0);
+  EXPECT_TRUE(j["flipped"].get<bool>());
+  // The truth itself is not flipped.
+  r = run_cli("eval " + target.string() + " " + dir.file("id.txt", "0\n1\n2\n3\n4\n5\n6\n7\n8\n").string() + " " +
+                  truth.string() + " --symmetry " + sym.string(), out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("not flipped"), std::string::npos) << r.out;
+  // A symmetry of another mesh: one line naming the file, exit code 3, no output.
+  const fs::path short_sym = dir.file("short.sym", "0\n1\n");
+  r = run_cli("eval " + target.string() + " " + map.string() + " " + truth.string() + " --symmetry " + short_sym.string(), out);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("short.sym"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
 // ---- Real data ---------------------------------------------------------------------------------
 
 TEST(EvaluateMap, ScapeTruthAgainstItselfAndRandomLines) {
