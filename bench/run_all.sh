@@ -11,18 +11,25 @@ data=../shared/data
 sets=("$@")
 [ ${#sets[@]} -gt 0 ] || sets=(scape tosca faust topkids shrec19 shortcut faust-remeshed tosca-remeshed kids topkids-highres lion-cat)
 mkdir -p "$out"
+# Left-right symmetries of the sets whose targets share vertex ids (derived from the data, kept in OUT):
+# they add the flipped pairs (the paper's "% flips") and the mean with flips accepted.
+build/reodesic symmetry "$data"/scape/meshes/*.off -o "$out/scape.sym" | tail -n 1
+build/reodesic symmetry "$data"/faust/meshes/*.ply -o "$out/faust.sym" | tail -n 1
+build/reodesic symmetry "$data/topkids/meshes/kid00.off" -o "$out/topkids.sym"
+symmetry_of() { [ -f "$out/$1.sym" ] && echo "--symmetry $out/$1.sym" || true; }
 for s in "${sets[@]}"; do
   [ "$s" = ablation ] && continue
   echo "== $s"
-  build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" | tee "$out/$s.txt"
+  # shellcheck disable=SC2046
+  build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" $(symmetry_of "$s") | tee "$out/$s.txt"
 done
 # Site rules loosened so that every SCAPE source gets three tunnels (the defaults give 6 of 12).
 scapet="tunnels=3,seed=1,gap=40,ratio=2.5"
 echo "== scape with tunnels ($scapet)"
-build/reodesic bench "$data/scape" --perturb "$scapet" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
+build/reodesic bench "$data/scape" --perturb "$scapet" --symmetry "$out/scape.sym" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
 for s in scape topkids; do
   echo "== ablation $s"
-  build/reodesic bench "$data/$s" --ablation --out "$out/ablation-$s.csv" --curves "$out/ablation-$s" | tee "$out/ablation-$s.txt"
+  build/reodesic bench "$data/$s" --ablation --symmetry "$out/$s.sym" --out "$out/ablation-$s.csv" --curves "$out/ablation-$s" | tee "$out/ablation-$s.txt"
 done
 echo "== ablation scape with tunnels"
-build/reodesic bench "$data/scape" --perturb "$scapet" --ablation --out "$out/ablation-scape-tunnels.csv" --curves "$out/ablation-scape-tunnels" | tee "$out/ablation-scape-tunnels.txt"
+build/reodesic bench "$data/scape" --perturb "$scapet" --ablation --symmetry "$out/scape.sym" --out "$out/ablation-scape-tunnels.csv" --curves "$out/ablation-scape-tunnels" | tee "$out/ablation-scape-tunnels.txt"

@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 
+#include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
 
 namespace reodesic {
@@ -41,13 +42,6 @@ std::size_t nearest(const Tree& tree, const Eigen::Vector3d& q, double* squared 
   return index;
 }
 
-double mean_edge_length(const Mesh& mesh) {
-  double sum = 0;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) sum += (mesh.V.row(mesh.F(f, k)) - mesh.V.row(mesh.F(f, (k + 1) % 3))).norm();
-  return mesh.F.rows() > 0 ? sum / (3.0 * static_cast<double>(mesh.F.rows())) : 0.0;
-}
-
 }  // namespace
 
 Reflection reflective_symmetry(const Mesh& mesh, const ReflectionOptions& options) {
@@ -72,7 +66,7 @@ Reflection reflective_symmetry(const Mesh& mesh, const ReflectionOptions& option
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const auto& p : cloud.points) cov += (p - centroid) * (p - centroid).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
-  const double edge = mean_edge_length(mesh);
+  const double edge = mesh_info(mesh).mean_edge_length;
 
   Reflection best;
   best.residual = std::numeric_limits<double>::infinity();

@@ -71,6 +71,11 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
                                ? ExtremityRule::AgdMaxima
                                : ExtremityRule::Farthest;
   r.extremity_rule = o.shape.extremity_rule;
+  if (topology_differs && !o.ratio_filter_under_noise) {
+    o.sparse.filter.reodesic_filter = false;
+    o.dense.filter.reodesic_filter = false;
+  }
+  r.ratio_filter = o.sparse.filter.reodesic_filter;
   std::unique_ptr<ShapeData> S, T;
   // A shape the method cannot serve (fewer vertices than samples, no area) is named in the error.
   auto prepare = [&](const Mesh& mesh, const std::string& name) {
@@ -119,9 +124,10 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     }
   }
   r.times.brute = since(t0);
-  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {} ({:.3f} s)",
+  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {}{} ({:.3f} s)",
                   r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
-                  r.extremity_rule == ExtremityRule::AgdMaxima ? "AGD maxima" : "farthest point", r.times.brute));
+                  r.extremity_rule == ExtremityRule::AgdMaxima ? "AGD maxima" : "farthest point",
+                  r.ratio_filter ? "" : ", no ratio filter (the Euler characteristics differ)", r.times.brute));
 
   // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
   t0 = Clock::now();
@@ -396,7 +402,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"rho", o.sparse.filter.rho},
       {"ratio_slack_edges", o.sparse.filter.ratio_slack_edges},
       {"hks_tolerance", o.sparse.filter.hks_tolerance},
-      {"reodesic_filter", o.sparse.filter.reodesic_filter},
+      {"reodesic_filter", r.ratio_filter},
       {"hks_filter", o.sparse.filter.hks_filter},
       {"reodesics", o.reodesics},
       {"refinement", o.refine.enabled},

@@ -279,7 +279,8 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
   const Mesh &bent = p.bent, &tunnel = p.tunnel;
   const auto& truth = p.truth;
   MatchOptions o;
-  o.extremities = ExtremityChoice::Farthest;  // the paper's extremities (see TunnelFigureWithAgdExtremities)
+  o.extremities = ExtremityChoice::Farthest;  // the paper's extremities and ratio filter (see
+  o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
   o.spare_extremities = SpareExtremities::Always;
   o.order_finalists_by_refined_distortion = false;
   const MatchResult r = match(tunnel, bent, o);
@@ -298,7 +299,8 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   const Mesh &bent = p.bent, &tunnel = p.tunnel;
   const auto& truth = p.truth;
   MatchOptions o;
-  o.extremities = ExtremityChoice::Farthest;  // the paper's extremities (see TunnelFigureWithAgdExtremities)
+  o.extremities = ExtremityChoice::Farthest;  // the paper's extremities and ratio filter (see
+  o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
   const MatchResult r = match(tunnel, bent, o);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
   const EvalResult e = evaluate_map(bent, r.map, truth);
@@ -310,25 +312,35 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   EXPECT_GT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 15.0);
 }
 
-TEST(Matcher, TunnelFigureWithAgdExtremities) {
-  // The default picks the extremities by AGD maxima when the Euler characteristics differ. On this
-  // figure that keeps four of five (the tunnelled left hand's tip is no longer a maximum; its elbow is),
-  // but the right permutation (elbow onto hand) is not among the 12 best brute-force maps: D_grd 6.9
-  // with 47 % unmatched, against 2.95 by farthest point (NOTES.md section 23). Measured, not hidden:
-  // the default is set by the real sets with tunnels, where the rule gains.
+TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
+  // The default when the Euler characteristics differ: extremities by AGD maxima and no ratio filter
+  // (Eq. 11). The AGD maxima keep four of five extremities (the tunnelled left hand's tip is no longer
+  // a maximum; its elbow is); with the ratio filter on, the right permutation (elbow onto hand) is not
+  // among the 12 best brute-force maps and D_grd is 6.9 with 47 % unmatched; without it 3.6 with
+  // 0.4 % (NOTES.md sections 23 and 25).
   const TunnelPair p = tunnel_figure_pair();
   const MatchResult r = match(p.tunnel, p.bent, {});
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
+  EXPECT_FALSE(r.ratio_filter);
   const EvalResult e = evaluate_map(p.bent, r.map, p.truth);
-  EXPECT_LT(e.d_grd, 10.0);
-  MatchOptions clean;  // equal Euler characteristics: the paper's rule
-  EXPECT_EQ(match(p.bent, p.bent, clean).extremity_rule, ExtremityRule::Farthest);
+  EXPECT_LT(e.d_grd, 4.5);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  MatchOptions paper_filter;
+  paper_filter.ratio_filter_under_noise = true;
+  const MatchResult f = match(p.tunnel, p.bent, paper_filter);
+  EXPECT_TRUE(f.ratio_filter);
+  EXPECT_GT(evaluate_map(p.bent, f.map, p.truth).unmatched_share, 0.2);
+  // Equal Euler characteristics: the paper's extremities and its filter.
+  const MatchResult clean = match(p.bent, p.bent, {});
+  EXPECT_EQ(clean.extremity_rule, ExtremityRule::Farthest);
+  EXPECT_TRUE(clean.ratio_filter);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,
 // another mesh). By farthest point two of the noisy shape's five extremities land on the legs'
-// shortcut and the map is wrong (D_grd 11.9, 40 % unmatched); with AGD maxima (the default, since the
-// Euler characteristics differ) it is right: 3.65, 24 % unmatched (NOTES.md section 23).
+// shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
+// default, since the Euler characteristics differ) it is right: 3.65 with 24 % unmatched, 3.76 with
+// 9.8 % without the filter (the default; NOTES.md sections 23 and 25).
 TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const auto p = real_pair("shortcut", "human_with_shortcut", "shape44", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/shortcut";
@@ -336,7 +348,7 @@ TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.d_grd, 5.0);
-  EXPECT_LT(e.unmatched_share, 0.30);
+  EXPECT_LT(e.unmatched_share, 0.15);
   MatchOptions paper;
   paper.extremities = ExtremityChoice::Farthest;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, paper).map, p->truth).d_grd, 8.0);

@@ -60,6 +60,13 @@ struct MatchOptions {
   // 26.7, TOSCA 9.6 -> 47.6; FAUST 8.1 -> 6.8), while SCAPE with 3 tunnels gains (29.8 -> 24.9):
   // there the farthest-point rule puts two of five extremities on the torso (NOTES.md section 23).
   ExtremityChoice extremities = ExtremityChoice::AgdWhenTopologyDiffers;
+  // The ratio filter of Eq. (11) in both stages when the Euler characteristics differ (false: off
+  // there, on for every other pair). Off under noise, measured at c16bdd7 (NOTES.md section 25):
+  // SCAPE with 3 tunnels 24.9 -> 21.9 (unmatched 29.8 -> 10.0 %), TOPKIDS 30.5 -> 26.6 (18.5 ->
+  // 12.9 %), shortcut 2.5 -> 2.6 (17.4 -> 4.2 %), the demo's tunnel figure 6.9 -> 3.6 (47 -> 0.4 %).
+  // The dense stage's filter bounds plain geodesic distances to the triplet, which a tunnel shortens
+  // on one shape only; switching off the dense one alone gives 30.3 on SCAPE with tunnels.
+  bool ratio_filter_under_noise = false;
   int spare_count = 2;            // how many spare extremities when they are used
   bool spare_noisy_side_only = false;  // WhenTopologyDiffers: spares from the lower-Euler-characteristic shape only
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
@@ -106,6 +113,7 @@ struct MatchResult {
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
+  bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int winner_candidate = -1;            // which initialisation produced the sparse map
   std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order
