@@ -33,7 +33,12 @@ void run_symmetry(const SymmetryArgs& a) {
       throw InvalidInputError(fmt::format("{}: {} vertices, but {} has {}: the poses must share vertex ids", name,
                                           mesh.num_vertices(), a.meshes.front(), vertices));
     vertices = mesh.num_vertices();
-    Reflection r = reflective_symmetry(mesh);
+    Reflection r;
+    try {
+      r = reflective_symmetry(mesh);
+    } catch (const InvalidInputError& e) {
+      throw InvalidInputError(name + ": " + e.what());
+    }
     if (a.meshes.size() > 1)
       fmt::print("{}: mean residual {:.2f} mean edge lengths, {:.1f} % of the vertices beyond 3\n", name, r.residual,
                  100 * r.far_share);
