@@ -122,13 +122,23 @@ TEST(FarthestPointSampling, FirstSamplesAreExtremitiesOfARealBody) {
   EXPECT_LT(cover, 0.25 * sorted.back());
 }
 
+// A 41 x 5 strip and its AGD from 20 farthest-point samples.
+constexpr int kStripX = 41, kStripY = 5;
+struct Strip {
+  EdgeGraph graph = build_edge_graph(grid(kStripX, kStripY));
+  Eigen::VectorXd agd;
+  Strip() {
+    SamplingOptions o;
+    o.num_samples = 20;
+    agd = average_geodesic_distance(farthest_point_sampling(graph, o));
+  }
+};
+
 TEST(AverageGeodesicDistance, LargestAtExtremities) {
   // On a long strip the AGD is largest at the two ends and smallest in the middle (Hilaga et al.).
-  const int nx = 41, ny = 5;
-  const EdgeGraph g = build_edge_graph(grid(nx, ny));
-  SamplingOptions o;
-  o.num_samples = 20;
-  const Eigen::VectorXd agd = average_geodesic_distance(farthest_point_sampling(g, o));
+  const Strip strip;
+  const Eigen::VectorXd& agd = strip.agd;
+  const int nx = kStripX;
   const int mid = 2 * nx + nx / 2;
   EXPECT_GT(agd[0], 1.5 * agd[mid]);
   EXPECT_GT(agd[nx - 1], 1.5 * agd[mid]);
@@ -166,11 +176,10 @@ TEST(FarthestPointSampling, StartsFromTheGivenFirstSamples) {
 TEST(AgdExtremities, OneMaximumAtEachEndOfAStrip) {
   // On a 41 x 5 strip AGD peaks at the corners; within a radius wider than the strip the two corners of
   // an end are one peak, so however many extremities are asked for there are exactly two, one per end.
-  const int nx = 41, ny = 5;
-  const EdgeGraph g = build_edge_graph(grid(nx, ny));
-  SamplingOptions o;
-  o.num_samples = 20;
-  const Eigen::VectorXd agd = average_geodesic_distance(farthest_point_sampling(g, o));
+  const Strip strip;
+  const EdgeGraph& g = strip.graph;
+  const Eigen::VectorXd& agd = strip.agd;
+  const int nx = kStripX;
   const std::vector<int> e = agd_extremities(g, agd, 5, 6.0);
   ASSERT_EQ(e.size(), 2u);
   std::set<int> ends;
