@@ -160,11 +160,8 @@ void append_source(GeodesicTable& table, const EdgeGraph& graph, int source) {
   dijkstra_into(graph, source, {}, table.dist.row(r).data(), table.pred.row(r).data());
 }
 
-BarycentricGeodesic::BarycentricGeodesic(const GeodesicTable& table) : table_(&table) {
+double sampling_radius(const GeodesicTable& table) {
   const int N = table.num_sources();
-  const auto n = table.dist.cols();
-
-  // Sampling radius sigma: mean over samples of the distance to the nearest other sample (Eq. 12).
   double sum = 0.0;
   int count = 0;
   for (int r = 0; r < N; ++r) {
@@ -177,7 +174,14 @@ BarycentricGeodesic::BarycentricGeodesic(const GeodesicTable& table) : table_(&t
       ++count;
     }
   }
-  sigma_ = count > 0 ? sum / count : 0.0;
+  return count > 0 ? sum / count : 0.0;
+}
+
+BarycentricGeodesic::BarycentricGeodesic(const GeodesicTable& table) : table_(&table) {
+  const int N = table.num_sources();
+  const auto n = table.dist.cols();
+
+  sigma_ = sampling_radius(table);
   // Degenerate sampling (one sample, or all in separate components): any positive scale keeps the
   // weights defined; with at most one reaching representative per vertex they do not matter anyway.
   if (!(sigma_ > 0.0) || !std::isfinite(sigma_)) sigma_ = 1.0;

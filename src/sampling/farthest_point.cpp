@@ -75,21 +75,6 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
   return table;
 }
 
-double sampling_radius(const GeodesicTable& table) {
-  double sum = 0;
-  int count = 0;
-  for (int r = 0; r < table.num_sources(); ++r) {
-    double nearest = kUnreachable;
-    for (int q = 0; q < table.num_sources(); ++q)
-      if (q != r) nearest = std::min(nearest, table.dist(r, table.sources[static_cast<std::size_t>(q)]));
-    if (std::isfinite(nearest)) {
-      sum += nearest;
-      ++count;
-    }
-  }
-  return count > 0 ? sum / count : 0.0;
-}
-
 std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius) {
   const int n = graph.num_vertices();
   // "u beats v": a larger AGD, or the same AGD at a lower index (a strict total order: one maximum per plateau).

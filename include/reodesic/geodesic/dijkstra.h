@@ -39,6 +39,10 @@ struct GeodesicTable {
   std::vector<int> path(int row, int v) const;
 };
 
+// Mean over the table's samples of the distance to the nearest other sample: the sampling radius
+// sigma of Eq. 12 (0 when no sample reaches another).
+double sampling_radius(const GeodesicTable& table);
+
 // One Dijkstra per source, in parallel (deterministic: each row is written by one task).
 GeodesicTable geodesic_table(const EdgeGraph& graph, std::span<const int> sources);
 

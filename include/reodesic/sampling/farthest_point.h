@@ -24,10 +24,6 @@ struct SamplingOptions {
 // unreachable). Throws InvalidInputError when that component has fewer vertices than num_samples.
 GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOptions& options = {});
 
-// Mean over the table's samples of the distance to the nearest other sample (the sampling radius
-// sigma of Eq. 12).
-double sampling_radius(const GeodesicTable& table);
-
 // The extremities as the local maxima of AGD: vertices whose AGD is the largest within geodesic
 // distance `radius` (ties to the lower index), by descending AGD, at most `count` of them. Not the
 // paper's rule (its first M farthest-point samples): a tunnel or a glued contact shortens the distances
