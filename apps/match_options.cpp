@@ -51,6 +51,8 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--plain-geodesics", f.plain_geodesics, "ablation: plain geodesics and geodesic vectors instead of reodesics and heat vectors");
   app.add_flag("--dense-heat", f.dense_heat, "dense map by heat vectors to the anchors (L_inf), the paper's Section 4.7");
   app.add_flag("--dense-geodesic-vectors", f.dense_geodesic, "dense map by unit geodesic vectors to the anchors (L_inf)");
+  app.add_option("--unfiltered-back-match", o.dense.unfiltered_back_match, "consistency filter: a target vertex that the filters leave without source candidates goes back to its nearest source vertex in anchor-distance space (false: it fails the test)")->capture_default_str();
+  app.add_option("--widen-rounds", o.dense.widen_rounds, "dense candidates: where the filters leave none of the nearest neighbours, ask for 4x as many, up to this many times")->capture_default_str()->check(CLI::Range(0, 8));
   app.add_option("--neighbours", o.dense.neighbours, "dense candidates: nearest neighbours in anchor-distance space")->capture_default_str()->check(CLI::Range(1, 100000));
   app.add_option("--dense-refine-anchors", o.dense.refine_anchors, "dense map: nearest anchors of the local refinement (0 = off; not in the paper)")->capture_default_str()->check(CLI::Range(0, 100000));
   app.add_option("--dense-refine-radius", o.dense.refine_radius, "dense map: local refinement within this many target sampling radii (and at most 12 mean edge lengths)")->capture_default_str()->check(CLI::Range(0.0, 100.0));

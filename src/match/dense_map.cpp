@@ -164,6 +164,7 @@ class AnchorSpaceIndex {
   bool kdtree_get_bbox(Box&) const { return false; }
 
   const float* point(int v) const { return &coords_[static_cast<std::size_t>(v) * K_]; }
+  int size() const { return V_; }
   // The k nearest vertices of `query` (a point of the other shape's index, same anchor order).
   void nearest(const float* query, int k, std::vector<int>& out) const {
     std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
@@ -303,9 +304,15 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       index_o.candidates(index_q.coords(q), rho, slack_or_all, [&](int c) { return hks(q, c); }, out);
       return;
     }
-    space_o->nearest(space_q->point(q), options.neighbours, out);
+    // Where the filters leave none of the nearest neighbours, four times as many are asked for, up to
+    // options.widen_rounds times (not in the paper): on the TOSCA dog 2455 vertices had no candidate
+    // among 48 and 1361 among 200 (NOTES.md section 26).
     const auto coords = index_q.coords(q);
-    std::erase_if(out, [&](int c) { return !hks(q, c) || !index_o.compatible(coords, c, rho, slack_or_all); });
+    for (int k = options.neighbours, round = 0;; k *= 4, ++round) {
+      space_o->nearest(space_q->point(q), k, out);
+      std::erase_if(out, [&](int c) { return !hks(q, c) || !index_o.compatible(coords, c, rho, slack_or_all); });
+      if (!out.empty() || round >= options.widen_rounds || k >= space_o->size()) break;
+    }
   };
   auto candidates_in_t = [&](int v, std::vector<int>& out) {
     candidates(index_s, index_t, space_s.get(), space_t.get(), v, hks_ok, out);
@@ -341,6 +348,11 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       for (int k = r.begin(); k < r.end(); ++k) {
         const int w = targets[static_cast<std::size_t>(k)];
         candidates_in_s(w, cand);
+        // The paper's v' is simply the source vertex with the closest vector to w (Section 4.8). The
+        // filters only narrow that choice: where they leave w no source vertex at all (TOSCA dog:
+        // 1585 of the 1617 inconsistent vertices, whose matches were as good as the rest), v' is
+        // the nearest unfiltered one, so that the test still asks whether w leads back to v.
+        if (cand.empty() && raw && options.unfiltered_back_match) space_s->nearest(space_t->point(w), options.neighbours, cand);
         float best = std::numeric_limits<float>::infinity();
         for (int v : cand) {
           const float d = backward(w, v, best);

@@ -219,6 +219,12 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
       if (const int t = dense.map[static_cast<std::size_t>(v)]; t >= 0) at_samples.push_back({v, t, 0});
     return orientation_agreement(*S, *T, at_samples);
   };
+  // The dense map at the samples (the flip check and the selection) does not widen its candidate
+  // search: a sample the filters leave unmatched does not vote in the orientation agreement, whose
+  // threshold was measured so. With --widen-rounds 2 there too, SCAPE 007->008's right candidate fell
+  // to 0.706 and a flip won (NOTES.md section 26); only the full dense map widens.
+  DenseOptions at_samples = o.dense;
+  at_samples.widen_rounds = 0;
   auto dense_for = [&](const SparseResult& sparse, const RefineResult& refined_map) {
     DenseRun run;
     const Distortion d = isometric_distortion(*S, *T, refined_map.map, sparse.triplet, kind);
@@ -248,7 +254,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     }
     // The flip check needs the dense map at the samples only; with polishing the full dense map is
     // drawn afterwards from the polished samples, so only the samples are matched here.
-    run.dense = o.polish.enabled ? dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources)
+    run.dense = o.polish.enabled ? dense_map(*S, *T, run.anchors, run.triplet, at_samples, S->samples.sources)
                                  : dense_map(*S, *T, run.anchors, run.triplet, o.dense);
     run.orientation = orientation_at_samples(run.dense);
     return run;
@@ -267,7 +273,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   // The dense map at the samples of a run whose anchors are polished samples, and its orientation.
   auto at_polished = [&](DenseRun& run, const PolishResult& polished, const SparseMap& triplet) {
     adopt_polished(run, polished.map, triplet);
-    run.dense = dense_map(*S, *T, run.anchors, run.triplet, o.dense, S->samples.sources);
+    run.dense = dense_map(*S, *T, run.anchors, run.triplet, at_samples, S->samples.sources);
     run.orientation = orientation_at_samples(run.dense);
   };
   // Symmetric-flip check (not in the paper): a left-right flip is an isometry of a symmetric body, so

@@ -83,5 +83,47 @@ TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
   EXPECT_LT(mean_error(T, after.map), mean_error(T, before.map));
 }
 
+// Where the filters leave a vertex nothing (a tight HKS tolerance on a bent pose), the two ways of
+// filling in: wider candidate searches, and back matches that are unfiltered. Neither unmatches a
+// vertex: a vertex's candidates, where it has some, are unchanged, and so is every back match that
+// exists, so the first candidate that passed the consistency test still passes (an earlier one may
+// now pass too, and then wins). What they add or change is near the truth (the identity).
+TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
+  FigureOptions rest, bent;
+  bent.pose = 1.0;
+  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
+  const TrueAnchors t = true_anchors(S, T);
+  DenseOptions strict;
+  strict.filter.hks_tolerance = 0.01;
+  strict.widen_rounds = 0;
+  strict.unfiltered_back_match = false;
+  strict.refine_anchors = 0;  // compare the choices themselves
+  DenseOptions back = strict, wide = strict;
+  back.unfiltered_back_match = true;
+  wide.widen_rounds = 2;
+  const DenseResult r0 = dense_map(S, T, t.anchors, t.triplet, strict);
+  const DenseResult rb = dense_map(S, T, t.anchors, t.triplet, back);
+  const DenseResult rw = dense_map(S, T, t.anchors, t.triplet, wide);
+  ASSERT_GT(r0.inconsistent, 0);
+  ASSERT_GT(r0.no_candidate, 0);
+  EXPECT_LT(rb.inconsistent, r0.inconsistent);
+  EXPECT_EQ(rb.no_candidate, r0.no_candidate);  // the forward candidates are the same
+  EXPECT_LT(rw.no_candidate, r0.no_candidate);
+  for (const DenseResult* r : {&rb, &rw}) {
+    std::vector<int> changed(r->map.size(), -1);
+    int added = 0;
+    for (std::size_t v = 0; v < changed.size(); ++v) {
+      if (r0.map[v] >= 0) {
+        ASSERT_GE(r->map[v], 0) << v;
+      } else if (r->map[v] >= 0) {
+        ++added;
+      }
+      if (r->map[v] != r0.map[v]) changed[v] = r->map[v];
+    }
+    EXPECT_GT(added, 0);
+    EXPECT_LT(mean_error(T, changed), 3.0);
+  }
+}
+
 }  // namespace
 }  // namespace reodesic

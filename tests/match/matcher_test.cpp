@@ -307,9 +307,14 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   EXPECT_TRUE(r.twin);
   EXPECT_LT(e.d_grd, 4.0);
   EXPECT_LT(e.unmatched_share, 0.05);
+  // Without the twins every finalist is wrong; with the consistency test's back matches unfiltered
+  // (DenseOptions::unfiltered_back_match), one finalist's dense map at the samples matches more
+  // samples, passes the flip check and is right (3.7; NOTES.md section 26).
   MatchOptions no_twins = o;
   no_twins.reflected_twins = false;
   EXPECT_GT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 15.0);
+  no_twins.dense.unfiltered_back_match = true;
+  EXPECT_LT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 4.5);
 }
 
 TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {

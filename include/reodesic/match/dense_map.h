@@ -29,6 +29,11 @@ struct DenseOptions {
   // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
   DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
   int neighbours = 48;              // AnchorDistances: candidates from the 48 nearest in anchor-distance space
+  // Where the filters leave none of the nearest neighbours, 4x as many are asked for, up to this many
+  // times (not in the paper). Fills in, at a cost in accuracy: SCAPE 0.1 % unmatched at 2 rounds but
+  // 19.3 mean D_grd (18.9), TOSCA 2.3 % but 12.1 (9.6): the vertices the filters left were mostly in
+  // wrongly mapped parts (the cat's and dog's hind legs; NOTES.md section 26).
+  int widen_rounds = 0;
   // AnchorDistances: weights (sigma / (d + sigma))^p towards the query's near anchors (as in polish.h);
   // SCAPE 000->001 with polished samples: D_grd 1.94 / 1.80 / 1.76 at p = 1 / 2 / 3 (NOTES.md).
   double anchor_weight_power = 2.0;
@@ -44,6 +49,14 @@ struct DenseOptions {
   double refine_radius = 1.0;     // 0.5: FAUST 8.18 / 2.27, 1.0: 8.13 / 2.14 (mean / median), 2.0: as 1.0
   double refine_max_edges = 12;   // and at most this many mean edge lengths (the cost at high resolution)
   bool consistency_filter = true;   // Section 4.8, Fig. 9
+  // true: the back match v' of a target vertex that no source vertex reaches through the filters is
+  // its nearest source vertex in anchor-distance space, unfiltered (the paper's v' is "the best match
+  // for z", Section 4.8). false (default): such targets have no v' and fail the test. On the TOSCA
+  // dog (AGD extremities) 1585 of 1617 inconsistent vertices were of this kind, matched as well as
+  // the rest once let through; but over the sets the vertices it lets through are worse than the
+  // average, and every set's mean D_grd rises 1-3 % for about 1 point less unmatched (SCAPE 18.9 ->
+  // 19.1, 3.0 -> 1.9 %; TOSCA 9.6 -> 9.9, 9.4 -> 8.3 %; NOTES.md section 26).
+  bool unfiltered_back_match = false;
   double zeta_fraction = 0.1;       // zeta = 0.1 x the largest geodesic distance on the shape
   bool complete = false;            // match every vertex (for benchmarks that need full maps)
 };
