@@ -9,9 +9,10 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--spare-when", o.spare_extremities, "when to use the spare extremities: never (the paper), topology (the Euler characteristics differ), always")
       ->capture_default_str()
       ->transform(CLI::CheckedTransformer(std::map<std::string, SpareExtremities>{{"never", SpareExtremities::Never}, {"topology", SpareExtremities::WhenTopologyDiffers}, {"always", SpareExtremities::Always}}, CLI::ignore_case));
-  app.add_option("--extremity-rule", o.extremities, "how the extremities are picked: farthest (the paper: the first M farthest-point samples), agd (local maxima of AGD), topology (agd when the Euler characteristics differ, else farthest)")
+  app.add_option("--extremity-rule", o.extremities, "how the extremities are picked: farthest (the paper: the first M farthest-point samples), agd (local maxima of AGD), topology (agd when the Euler characteristics differ, else farthest), snapped (farthest, each moved to the nearest AGD maximum), auto (snapped where both shapes have at least --snap-per-sample vertices per sample, else topology)")
       ->capture_default_str()
-      ->transform(CLI::CheckedTransformer(std::map<std::string, ExtremityChoice>{{"farthest", ExtremityChoice::Farthest}, {"agd", ExtremityChoice::AgdMaxima}, {"topology", ExtremityChoice::AgdWhenTopologyDiffers}}, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(std::map<std::string, ExtremityChoice>{{"farthest", ExtremityChoice::Farthest}, {"agd", ExtremityChoice::AgdMaxima}, {"topology", ExtremityChoice::AgdWhenTopologyDiffers}, {"snapped", ExtremityChoice::Snapped}, {"auto", ExtremityChoice::Auto}}, CLI::ignore_case));
+  app.add_option("--snap-per-sample", o.snap_vertices_per_sample, "with --extremity-rule auto: vertices per sample from which the extremities snap to AGD maxima (0 = never)")->capture_default_str()->check(CLI::Range(0, 100000000));
   app.add_option("--spare-noisy-side", o.spare_noisy_side_only, "with --spare-when topology: spares from the shape of lower Euler characteristic only")->capture_default_str();
   app.add_option("-U,--path-vertices", o.sparse.path_vertices, "vertices per augmented path (paper: 10)")->capture_default_str()->check(CLI::Range(2, 100));
   app.add_option("-E,--eigenpairs", o.shape.spectrum.num_eigenpairs, "Laplacian eigenpairs for heat kernels (paper: 15)")->capture_default_str()->check(CLI::Range(2, 500));

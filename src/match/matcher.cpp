@@ -17,6 +17,15 @@
 namespace reodesic {
 namespace {
 
+const char* extremity_rule_name(ExtremityRule rule) {
+  switch (rule) {
+    case ExtremityRule::AgdMaxima: return "agd maxima";
+    case ExtremityRule::FarthestSnapped: return "farthest point, snapped to agd maxima";
+    case ExtremityRule::Farthest: break;
+  }
+  return "farthest point";
+}
+
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -66,10 +75,16 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   const int chi_s = mesh_info(source).euler_characteristic, chi_t = mesh_info(target).euler_characteristic;
   const bool topology_differs = chi_s != chi_t;
   o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
-  o.shape.extremity_rule = o.extremities == ExtremityChoice::AgdMaxima ||
-                                   (o.extremities == ExtremityChoice::AgdWhenTopologyDiffers && topology_differs)
+  const long per_sample = std::min(source.num_vertices(), target.num_vertices()) / std::max(1, o.shape.num_samples);
+  const bool fine = o.snap_vertices_per_sample > 0 && per_sample >= o.snap_vertices_per_sample;
+  const ExtremityChoice choice = o.extremities != ExtremityChoice::Auto ? o.extremities
+                                 : fine                                ? ExtremityChoice::Snapped
+                                                                       : ExtremityChoice::AgdWhenTopologyDiffers;
+  o.shape.extremity_rule = choice == ExtremityChoice::AgdMaxima ||
+                                   (choice == ExtremityChoice::AgdWhenTopologyDiffers && topology_differs)
                                ? ExtremityRule::AgdMaxima
-                               : ExtremityRule::Farthest;
+                           : choice == ExtremityChoice::Snapped ? ExtremityRule::FarthestSnapped
+                                                                : ExtremityRule::Farthest;
   r.extremity_rule = o.shape.extremity_rule;
   if (topology_differs && !o.ratio_filter_under_noise) {
     o.sparse.filter.reodesic_filter = false;
@@ -126,7 +141,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   r.times.brute = since(t0);
   say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {}{} ({:.3f} s)",
                   r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
-                  r.extremity_rule == ExtremityRule::AgdMaxima ? "AGD maxima" : "farthest point",
+                  extremity_rule_name(r.extremity_rule),
                   r.ratio_filter ? "" : ", no ratio filter (the Euler characteristics differ)", r.times.brute));
 
   // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
@@ -402,7 +417,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"M", o.brute.num_extremities},
       {"c", o.brute.keep},
       {"spare_extremities", r.spare_extremities},
-      {"extremity_rule", r.extremity_rule == ExtremityRule::AgdMaxima ? "agd maxima" : "farthest point"},
+      {"extremity_rule", extremity_rule_name(r.extremity_rule)},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
       {"rho", o.sparse.filter.rho},

@@ -150,6 +150,27 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     sampling.first = agd_extremities(graph, first_agd, options.num_extremities,
                                      options.extremity_radius * reodesic::sampling_radius(samples));
     samples = farthest_point_sampling(graph, sampling);
+  } else if (options.extremity_rule == ExtremityRule::FarthestSnapped && options.num_extremities > 0) {
+    // The paper's extremities, each moved to the nearest AGD maximum within a sampling radius: which
+    // limbs they are stays the farthest-point rule's, where on the limb's tip becomes AGD's, which
+    // does not depend on the order in which the samples were drawn (a hand's fingertips).
+    const double radius = reodesic::sampling_radius(samples);
+    const Eigen::VectorXd first_agd = average_geodesic_distance(samples);
+    const std::vector<int> maxima = agd_extremities(graph, first_agd, 4 * options.num_extremities + 16,
+                                                    options.extremity_radius * radius);
+    for (int r = 0; r < std::min(options.num_extremities, samples.num_sources()); ++r) {
+      int best = samples.sources[static_cast<std::size_t>(r)];
+      double best_d = options.snap_radius * radius;
+      for (int m : maxima) {
+        const double d = samples.dist(r, m);
+        if (d <= best_d && std::find(sampling.first.begin(), sampling.first.end(), m) == sampling.first.end()) {
+          best_d = d;
+          best = m;
+        }
+      }
+      if (std::find(sampling.first.begin(), sampling.first.end(), best) == sampling.first.end()) sampling.first.push_back(best);
+    }
+    samples = farthest_point_sampling(graph, sampling);
   }
   sample_row_.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
   for (int r = 0; r < samples.num_sources(); ++r) sample_row_[static_cast<std::size_t>(sample_vertex(r))] = r;

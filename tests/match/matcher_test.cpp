@@ -1,4 +1,5 @@
 // The matcher on cases with a known answer, and one real pair end to end.
+#include <algorithm>
 #include <filesystem>
 #include <optional>
 
@@ -392,6 +393,68 @@ TEST(DenseMap, OnlySomeVerticesGivesTheFullMapsTargetsThere) {
     EXPECT_EQ(part.map[static_cast<std::size_t>(v)], asked ? full.map[static_cast<std::size_t>(v)] : -1) << v;
   }
   EXPECT_EQ(part.unmatched, S.num_vertices() - static_cast<int>(some.size()));
+}
+
+}  // namespace
+}  // namespace reodesic
+
+namespace reodesic {
+namespace {
+
+// FarthestSnapped: each of the first M farthest-point samples moves to the nearest AGD maximum within
+// snap_radius sampling radii (or stays), and the farthest-point rule continues from them; with a snap
+// radius of 0 nothing moves.
+TEST(ShapeData, SnappedExtremitiesAreNearbyAgdMaxima) {
+  FigureOptions figure;
+  figure.pose = 1.0;
+  const Mesh m = articulated_figure(figure);
+  ShapeOptions farthest, snapped, still;
+  snapped.extremity_rule = still.extremity_rule = ExtremityRule::FarthestSnapped;
+  still.snap_radius = 0;
+  const ShapeData F(m, farthest), S(m, snapped), Z(m, still);
+  EXPECT_EQ(Z.samples.sources, F.samples.sources);
+  const std::vector<int> maxima = agd_extremities(F.graph, F.agd, 64, farthest.extremity_radius * F.sampling_radius);
+  int moved = 0;
+  for (int r = 0; r < snapped.num_extremities; ++r) {
+    const int f = F.sample_vertex(r), s = S.sample_vertex(r);
+    if (s == f) continue;
+    ++moved;
+    EXPECT_NE(std::find(maxima.begin(), maxima.end(), s), maxima.end()) << r;
+    EXPECT_LE(F.g(f, s), snapped.snap_radius * F.sampling_radius * 1.05) << r;  // F's radius, the table's
+  }
+  EXPECT_GT(moved, 0);
+  EXPECT_EQ(S.num_samples(), F.num_samples());
+}
+
+// The default rule (Auto) snaps the extremities where both shapes have many vertices per sample, and
+// otherwise keeps the paper's rule on a clean pair.
+TEST(Matcher, AutoExtremitiesSnapAtHighResolutionOnly) {
+  FigureOptions rest, bent;
+  bent.pose = 1.0;
+  const Mesh a = articulated_figure(rest), b = articulated_figure(bent);
+  MatchOptions coarse, fine;
+  fine.snap_vertices_per_sample = std::min(a.num_vertices(), b.num_vertices()) / coarse.shape.num_samples;
+  coarse.snap_vertices_per_sample = fine.snap_vertices_per_sample + 1;
+  const MatchResult rc = match(a, b, coarse), rf = match(a, b, fine);
+  EXPECT_EQ(rc.extremity_rule, ExtremityRule::Farthest);
+  EXPECT_EQ(rf.extremity_rule, ExtremityRule::FarthestSnapped);
+  // Not asserted: on this exactly symmetric figure, snapped extremities make the left-right flip as
+  // exact as the right map, and the flip wins (43.9 against 1.25 edges): why snapping is not the rule
+  // at ordinary resolutions.
+}
+
+// KIDS kid0001, null pose against an isometric one, 60K vertices: the farthest-point extremities of the
+// hands fall on different fingertips of the two shapes (29 edges apart), the right permutation ranks
+// third by D_iso, its sparse maps never become finalists, and the map is a left-right flip (129.9);
+// snapped to AGD maxima (the default at this resolution) it is right (4.9; NOTES.md section 27).
+TEST(Matcher, RealHighResolutionPairNeedsSnappedExtremities) {
+  const auto p = real_pair("kids", "kid0001-null-0", "kid0001-isometry-1", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/kids";
+  const MatchResult r = match(p->source, p->target, {});
+  EXPECT_EQ(r.extremity_rule, ExtremityRule::FarthestSnapped);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.d_grd, 8.0);
+  EXPECT_LT(e.unmatched_share, 0.05);
 }
 
 }  // namespace

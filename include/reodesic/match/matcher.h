@@ -37,6 +37,10 @@ enum class ExtremityChoice {
   Farthest,                // the paper: the first M farthest-point samples
   AgdMaxima,               // the local maxima of AGD on both shapes
   AgdWhenTopologyDiffers,  // AGD maxima when the Euler characteristics differ (a tunnel or glue), else farthest
+  Snapped,                 // the first M farthest-point samples, each moved to the nearest AGD maximum
+  // Snapped where both shapes have at least snap_vertices_per_sample vertices per sample, else as
+  // AgdWhenTopologyDiffers (the default).
+  Auto,
 };
 
 struct MatchOptions {
@@ -59,7 +63,14 @@ struct MatchOptions {
   // exact too, and the clean sets lose more pairs to flips than they gain (SCAPE mean D_grd 18.9 ->
   // 26.7, TOSCA 9.6 -> 47.6; FAUST 8.1 -> 6.8), while SCAPE with 3 tunnels gains (29.8 -> 24.9):
   // there the farthest-point rule puts two of five extremities on the torso (NOTES.md section 23).
-  ExtremityChoice extremities = ExtremityChoice::AgdWhenTopologyDiffers;
+  ExtremityChoice extremities = ExtremityChoice::Auto;
+  // Auto: where a sample stands for this many vertices or more (a sampling radius of about 30 mean
+  // edge lengths, sqrt(#V / N)), a limb's tip carries detail finer than the sampling (a hand's
+  // fingers), and which fingertip the farthest-point rule takes depends on the order of the draw; so
+  // the extremities snap to AGD maxima. KIDS (60K, isometric): 129.9 -> 4.7 mean D_grd; TOPKIDS
+  // high resolution 84.6 (AGD maxima) -> 28.5; TOSCA michael 16.7 -> 16.3. Below it snapping is a
+  // lottery of flips (FAUST 8.1 -> 11.7, TOSCA 9.6 -> 14.3; NOTES.md section 27).
+  int snap_vertices_per_sample = 900;
   // The ratio filter of Eq. (11) in both stages when the Euler characteristics differ (false: off
   // there, on for every other pair). Off under noise, measured at c16bdd7 (NOTES.md section 25):
   // SCAPE with 3 tunnels 24.9 -> 21.9 (unmatched 29.8 -> 10.0 %), TOPKIDS 30.5 -> 30.1 (18.5 ->

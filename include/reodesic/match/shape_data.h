@@ -22,6 +22,7 @@ namespace reodesic {
 enum class ExtremityRule {
   Farthest,   // the paper: the first M farthest-point samples
   AgdMaxima,  // the local maxima of AGD, largest first; the farthest-point rule continues from them
+  FarthestSnapped,  // the paper's, each moved to the nearest AGD maximum within snap_radius
 };
 
 struct ShapeOptions {
@@ -31,6 +32,7 @@ struct ShapeOptions {
   ExtremityRule extremity_rule = ExtremityRule::Farthest;
   int num_extremities = 5;      // how many AGD maxima lead the samples (the matcher sets M plus spares)
   double extremity_radius = 1.0;  // a maximum beats every vertex within this many sampling radii
+  double snap_radius = 1.0;       // FarthestSnapped: how far (sampling radii) an extremity may move
 };
 
 struct ShapeTimes {
