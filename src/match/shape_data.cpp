@@ -143,32 +143,32 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   sampling.num_samples = options.num_samples;
   sampling.seed_vertex = seed_vertex(mesh, components);
   samples = farthest_point_sampling(graph, sampling);
-  if (options.extremity_rule == ExtremityRule::AgdMaxima && options.num_extremities > 0) {
-    // AGD from a first farthest-point pass, its local maxima within a sampling radius as the
-    // extremities, and the samples drawn again from them (AGD below is then that of the final samples).
-    const Eigen::VectorXd first_agd = average_geodesic_distance(samples);
-    sampling.first = agd_extremities(graph, first_agd, options.num_extremities,
-                                     options.extremity_radius * reodesic::sampling_radius(samples));
-    samples = farthest_point_sampling(graph, sampling);
-  } else if (options.extremity_rule == ExtremityRule::FarthestSnapped && options.num_extremities > 0) {
-    // The paper's extremities, each moved to the nearest AGD maximum within a sampling radius: which
-    // limbs they are stays the farthest-point rule's, where on the limb's tip becomes AGD's, which
-    // does not depend on the order in which the samples were drawn (a hand's fingertips).
+  if (options.extremity_rule != ExtremityRule::Farthest && options.num_extremities > 0) {
+    // Both rules start from the local maxima of AGD (within a sampling radius) of a first
+    // farthest-point pass, and draw the samples again from the extremities they choose (AGD below is
+    // then that of the final samples).
     const double radius = reodesic::sampling_radius(samples);
     const Eigen::VectorXd first_agd = average_geodesic_distance(samples);
-    const std::vector<int> maxima = agd_extremities(graph, first_agd, 4 * options.num_extremities + 16,
-                                                    options.extremity_radius * radius);
-    for (int r = 0; r < std::min(options.num_extremities, samples.num_sources()); ++r) {
-      int best = samples.sources[static_cast<std::size_t>(r)];
-      double best_d = options.snap_radius * radius;
-      for (int m : maxima) {
-        const double d = samples.dist(r, m);
-        if (d <= best_d && std::find(sampling.first.begin(), sampling.first.end(), m) == sampling.first.end()) {
-          best_d = d;
-          best = m;
-        }
+    const int M = options.num_extremities;
+    const bool snap = options.extremity_rule == ExtremityRule::FarthestSnapped;
+    const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius);
+    if (!snap) {
+      sampling.first = maxima;  // AgdMaxima: the largest M
+    } else {
+      // FarthestSnapped: the paper's extremities, each moved to the nearest AGD maximum within
+      // snap_radius. Which limbs they are stays the farthest-point rule's; where on the limb's tip
+      // becomes AGD's, which does not depend on the order of the draw (a hand's fingertips).
+      auto taken = [&](int v) { return std::find(sampling.first.begin(), sampling.first.end(), v) != sampling.first.end(); };
+      for (int r = 0; r < std::min(M, samples.num_sources()); ++r) {
+        int best = samples.sources[static_cast<std::size_t>(r)];
+        double best_d = options.snap_radius * radius;
+        for (int m : maxima)
+          if (const double d = samples.dist(r, m); d <= best_d && !taken(m)) {
+            best_d = d;
+            best = m;
+          }
+        if (!taken(best)) sampling.first.push_back(best);
       }
-      if (std::find(sampling.first.begin(), sampling.first.end(), best) == sampling.first.end()) sampling.first.push_back(best);
     }
     samples = farthest_point_sampling(graph, sampling);
   }
