@@ -407,6 +407,9 @@ nlohmann::json pairs_json(const SparseMap& map) {
   for (const VertexMatch& m : map) a.push_back({m.source, m.target});
   return a;
 }
+// JSON has no infinity or NaN: a distortion that is not finite (D_iso of a candidate the filters left
+// with no pairs is +inf, so that it never wins) is written as an explicit null.
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 }  // namespace
 
 nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
@@ -434,7 +437,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"complete", o.dense.complete},
   };
   nlohmann::json brute = nlohmann::json::array();
-  for (const ScoredMap& b : r.brute) brute.push_back({{"pairs", pairs_json(b.map)}, {"D_iso", b.distortion}});
+  for (const ScoredMap& b : r.brute) brute.push_back({{"pairs", pairs_json(b.map)}, {"D_iso", number_or_null(b.distortion)}});
   j["brute_force"] = brute;
   j["initialisations"] = r.candidate_labels;
   j["winner_initialisation"] = r.winner_candidate;
@@ -442,25 +445,25 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
   for (const VertexMatch& m : r.sparse.map) votes.push_back(m.vote);
   j["sparse"] = {{"pairs", pairs_json(r.sparse.map)},
                  {"votes", votes},
-                 {"D_iso", r.sparse.distortion},
+                 {"D_iso", number_or_null(r.sparse.distortion)},
                  {"triplet", pairs_json(r.sparse.triplet)}};
   nlohmann::json candidates = nlohmann::json::array();
   for (std::size_t k = 0; k < r.sparse_candidates.size(); ++k)
     candidates.push_back({{"initialisation", r.sparse_candidate_init[k]},
                           {"triplet", pairs_json(r.sparse_candidates[k].triplet)},
                           {"pairs", pairs_json(r.sparse_candidates[k].map)},
-                          {"D_iso", r.sparse_candidates[k].distortion},
-                          {"D_iso_refined", r.sparse_candidates[k].refined_distortion},
-                          {"D_iso_geodesic", r.sparse_candidates[k].geodesic_distortion}});
+                          {"D_iso", number_or_null(r.sparse_candidates[k].distortion)},
+                          {"D_iso_refined", number_or_null(r.sparse_candidates[k].refined_distortion)},
+                          {"D_iso_geodesic", number_or_null(r.sparse_candidates[k].geodesic_distortion)}});
   j["sparse_candidates"] = candidates;
   j["refined"] = {{"pairs", pairs_json(r.refined.map)},
-                  {"D_iso", r.refined_distortion},
+                  {"D_iso", number_or_null(r.refined_distortion)},
                   {"trimmed", r.refined.trimmed},
                   {"recovered", r.refined.recovered},
                   {"confident", r.refined.confident}};
   j["robust"] = {{"pairs", pairs_json(r.refined.robust)}};
   j["polished"] = {{"pairs", pairs_json(r.polished.map)},
-                   {"distortion", r.polished.distortion},
+                   {"distortion", number_or_null(r.polished.distortion)},
                    {"residual", r.polished.residual},
                    {"sweeps", r.polished.sweeps},
                    {"moved_last_sweep", r.polished.moved_last},

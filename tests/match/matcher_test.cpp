@@ -1,5 +1,8 @@
 // The matcher on cases with a known answer, and one real pair end to end.
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
 #include <filesystem>
 #include <optional>
 
@@ -78,6 +81,37 @@ TEST(Matcher, RigidlyMovedCopyComesBackNearlyExact) {
   int exact = 0;
   for (const VertexMatch& x : r.sparse.map) exact += x.source == x.target;
   EXPECT_GE(exact, static_cast<int>(r.sparse.map.size()) - 2);
+}
+
+// Every number in a report is finite: JSON has no infinity, and a report read back must not hold NaN.
+void expect_all_numbers_finite(const nlohmann::json& j, const std::string& where = "report") {
+  if (j.is_number()) {
+    EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  } else if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) expect_all_numbers_finite(it.value(), where + "." + it.key());
+  } else if (j.is_array()) {
+    for (std::size_t k = 0; k < j.size(); ++k) expect_all_numbers_finite(j[k], where + "[" + std::to_string(k) + "]");
+  }
+}
+
+TEST(Matcher, ReportHoldsOnlyFiniteNumbersAndNullForAnEmptyCandidate) {
+  const Mesh m = test::spiky_sphere(4);
+  const MatchOptions options;
+  MatchResult r = match(m, test::rigidly_moved(m, 2.5), options);
+  expect_all_numbers_finite(match_report(r, options));
+  // A candidate the filters left with no pairs has D_iso = +inf (so it never wins): null in the report.
+  SparseResult empty;
+  empty.distortion = empty.geodesic_distortion = std::numeric_limits<double>::infinity();
+  r.sparse_candidates.push_back(empty);
+  r.sparse_candidate_init.push_back(0);
+  const nlohmann::json j = match_report(r, options);
+  expect_all_numbers_finite(j);
+  const nlohmann::json& last = j["sparse_candidates"].back();
+  EXPECT_TRUE(last["D_iso"].is_null());
+  EXPECT_TRUE(last["D_iso_geodesic"].is_null());
+  EXPECT_TRUE(last["pairs"].empty());
+  // Read back from text, the report is the same.
+  EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
 }
 
 TEST(Matcher, ReorderingTheTargetPermutesTheMap) {
