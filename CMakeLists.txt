@@ -17,6 +17,8 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+# Boost.Heap only (header-only): the Dijkstra frontier.
+find_package(Boost 1.74 REQUIRED)
 # Spectra is header-only; Debian ships its CMake config.
 find_package(Spectra REQUIRED)
 
@@ -32,7 +34,7 @@ set_target_properties(reodesic_lib PROPERTIES OUTPUT_NAME reodesic)
 target_include_directories(reodesic_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reodesic_lib
   PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE Spectra::Spectra)
+  PRIVATE Spectra::Spectra Boost::headers)
 target_compile_options(reodesic_lib PRIVATE ${REODESIC_WARNINGS})
 # The HTML report viewer (viewer/): bundled by npm + esbuild when node exists, embedded as a source.
 include(viewer/bundle.cmake)

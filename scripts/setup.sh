@@ -8,7 +8,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 packages=(
   cmake ninja-build g++
   libeigen3-dev libspectra-dev
-  libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
+  libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
