@@ -329,6 +329,18 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     };
     // select_sweeps below max_sweeps screens the candidates with fewer sweeps and finishes only the
     // winner; it is faster but less sure (3 sweeps: FAUST mean D_grd 8.6 -> 12.9, NOTES.md 19).
+    // Each polished candidate leaves a distance row on T for every image (#V doubles each: 24 MB a
+    // candidate at 60K vertices). Once a candidate has lost it is never needed again, so after each
+    // one only the rows from before the selection and those of the best candidate so far are kept.
+    const std::vector<int> rows_before = T->extra_row_vertices();
+    auto drop_losers = [&] {
+      std::vector<int> keep = rows_before;
+      for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
+      for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
+      if (have_polished)
+        for (const VertexMatch& m : best_polished.map) keep.push_back(m.target);
+      T->retain_rows(keep);
+    };
     PolishOptions screen = o.polish;
     screen.max_sweeps = std::min(o.polish.max_sweeps, o.select_sweeps);
     std::vector<SparseMap> twin_triplets;  // finalists that share a triplet share their twin
@@ -338,6 +350,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
       std::optional<PolishResult> polished;
       if (run.orientation >= o.orientation_threshold) polished = polish_samples(*S, *T, run.anchors, screen, &rows);
       consider(std::move(run), std::move(polished), k, "dense map");
+      drop_losers();
       if (o.reflected_twins && std::find(twin_triplets.begin(), twin_triplets.end(), sparse.triplet) == twin_triplets.end()) {
         twin_triplets.push_back(sparse.triplet);
         PolishResult twin = polish_samples(*S, *T, chirality_seeds(*S, *T, sparse.triplet, o.twin_chirality_min), screen, &rows);
@@ -345,6 +358,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
         twin_run.twin = true;
         at_polished(twin_run, twin, sparse.triplet);
         consider(std::move(twin_run), std::move(twin), k, "reflected twin");
+        drop_losers();
       }
     }
   } else {
@@ -376,6 +390,13 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
       r.polished = polish_samples(*S, *T, best_run.anchors, o.polish, &rows);
     }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
+    // The polishing is over: its row cache and every row but the winner's are freed before the full
+    // dense map, which allocates its own tables.
+    rows.release();
+    std::vector<int> keep;
+    for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
+    for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
+    T->retain_rows(keep);
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
     best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
     say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),

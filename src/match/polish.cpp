@@ -51,6 +51,11 @@ void PolishRowCache::require(const std::vector<int>& vertices) {
   }
 }
 
+void PolishRowCache::release() {
+  rows_.clear();
+  order_.clear();
+}
+
 namespace {
 
 constexpr float kFar = 1.0f;  // an unreachable pair costs a unit-area length (like Eq. 8's penalty)

@@ -188,17 +188,25 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
 void ShapeData::set_heat_times(const std::vector<double>& t) {
   heat_times = t;
   hks = heat_kernel_signature(spectrum, heat_times);
-  std::vector<int> refs(samples.sources.begin(), samples.sources.end());
-  heat_to_samples_.assign(heat_times.size(), Eigen::MatrixXd());
-  tbb::parallel_for(std::size_t{0}, heat_times.size(), [&](std::size_t i) {
-    heat_to_samples_[i] = heat_kernel_columns(spectrum, heat_times[i], refs);
-  });
 }
 
 void ShapeData::add_row(int vertex, std::vector<double> row) {
   if (sample_row(vertex) >= 0 || extra_rows_.count(vertex)) return;
   if (row.size() != static_cast<std::size_t>(num_vertices())) throw Error("internal: geodesic row of the wrong size");
   extra_rows_.emplace(vertex, std::move(row));
+}
+
+void ShapeData::retain_rows(std::span<const int> keep) {
+  std::vector<int> wanted(keep.begin(), keep.end());
+  std::sort(wanted.begin(), wanted.end());
+  for (auto it = extra_rows_.begin(); it != extra_rows_.end();)
+    it = std::binary_search(wanted.begin(), wanted.end(), it->first) ? std::next(it) : extra_rows_.erase(it);
+}
+
+std::vector<int> ShapeData::extra_row_vertices() const {
+  std::vector<int> out;
+  for (const auto& [v, row] : extra_rows_) out.push_back(v);
+  return out;
 }
 
 const double* ShapeData::row(int vertex) const {

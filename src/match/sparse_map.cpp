@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/spectral/spectrum.h"
 
 namespace reodesic {
 
@@ -32,6 +33,15 @@ SamplePaths::SamplePaths(const ShapeData& shape, int path_vertices) : N_(shape.n
       fwd[U_ - 1] = p.back();
       for (int u = 0; u < U_; ++u) bwd[u] = fwd[U_ - 1 - u];
     }
+  std::vector<int> on_path;
+  for (int v : vertices_)
+    if (v >= 0) on_path.push_back(v);
+  std::sort(on_path.begin(), on_path.end());
+  on_path.erase(std::unique(on_path.begin(), on_path.end()), on_path.end());
+  slot_.assign(static_cast<std::size_t>(shape.num_vertices()), -1);
+  for (std::size_t k = 0; k < on_path.size(); ++k) slot_[static_cast<std::size_t>(on_path[k])] = static_cast<int>(k);
+  const std::vector<int> refs(shape.samples.sources.begin(), shape.samples.sources.end());
+  for (double t : shape.heat_times) heat_.push_back(heat_kernel_block(shape.spectrum, t, on_path, refs));
 }
 
 const int* SamplePaths::path(int i, int l) const {
@@ -78,7 +88,7 @@ class PathVectors {
           for (int r = 0; r < 5; ++r)
             for (int t = 0; t < T; ++t) {
               // heat: k_tau(p_u, r) (Eq. 9); geodesic: d(r, p_u) (the r_pu of Section 4.6)
-              const double value = heat ? shape.heat_to_sample(t, p[u], refs[r])
+              const double value = heat ? paths.heat(t, p[u], refs[r])
                                         : shape.samples.dist(refs[r], p[u]);
               h[r * T + t] = static_cast<float>(value);
               norm2 += value * value;

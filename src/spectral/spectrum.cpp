@@ -234,16 +234,31 @@ double heat_kernel(const Spectrum& spectrum, double t, int p, int r) {
       .sum();
 }
 
-Eigen::MatrixXd heat_kernel_columns(const Spectrum& spectrum, double t, const std::vector<int>& refs) {
+namespace {
+// diag(e^{-t lambda}) phi(refs)^T: E by |refs|, the right factor of both heat kernel products.
+Eigen::MatrixXd decayed_references(const Spectrum& spectrum, double t, const std::vector<int>& refs, const char* who) {
   const auto n = spectrum.vectors.rows();
-  const auto E = spectrum.values.size();
   const Eigen::VectorXd decay = (-t * spectrum.values.array()).exp();
-  Eigen::MatrixXd right(E, static_cast<Eigen::Index>(refs.size()));  // diag(e^{-t lambda}) phi(refs)^T
+  Eigen::MatrixXd right(spectrum.values.size(), static_cast<Eigen::Index>(refs.size()));
   for (std::size_t c = 0; c < refs.size(); ++c) {
-    if (refs[c] < 0 || refs[c] >= n) throw InvalidInputError("heat_kernel_columns: vertex out of range");
+    if (refs[c] < 0 || refs[c] >= n) throw InvalidInputError(std::string(who) + ": vertex out of range");
     right.col(static_cast<Eigen::Index>(c)) = decay.cwiseProduct(spectrum.vectors.row(refs[c]).transpose());
   }
-  return spectrum.vectors * right;
+  return right;
+}
+}  // namespace
+
+Eigen::MatrixXd heat_kernel_columns(const Spectrum& spectrum, double t, const std::vector<int>& refs) {
+  return spectrum.vectors * decayed_references(spectrum, t, refs, "heat_kernel_columns");
+}
+
+Eigen::MatrixXd heat_kernel_block(const Spectrum& spectrum, double t, const std::vector<int>& rows,
+                                  const std::vector<int>& refs) {
+  const Eigen::MatrixXd right = decayed_references(spectrum, t, refs, "heat_kernel_block");
+  for (int v : rows)
+    if (v < 0 || v >= spectrum.vectors.rows()) throw InvalidInputError("heat_kernel_block: vertex out of range");
+  const Eigen::MatrixXd left = spectrum.vectors(rows, Eigen::all);
+  return left * right;
 }
 
 Eigen::VectorXd heat_kernel_signature(const Spectrum& spectrum, const std::vector<double>& times) {

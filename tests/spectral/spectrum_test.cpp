@@ -255,6 +255,19 @@ TEST(HeatKernel, MatchesTheSphereAdditionTheorem) {
     }
 }
 
+TEST(HeatKernel, BlockIsTheColumnsAtSomeVertices) {
+  const Spectrum& s = sphere5_spectrum();
+  const std::vector<int> refs = {0, 17, 4000}, rows = {4000, 5, 5, 2500, 0};
+  const Eigen::MatrixXd cols = heat_kernel_columns(s, 0.1, refs);
+  const Eigen::MatrixXd block = heat_kernel_block(s, 0.1, rows, refs);
+  ASSERT_EQ(block.rows(), 5);
+  ASSERT_EQ(block.cols(), 3);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(block(static_cast<Eigen::Index>(i), c), cols(rows[i], c), 1e-15) << rows[i];
+  EXPECT_THROW(heat_kernel_block(s, 0.1, {-1}, refs), InvalidInputError);
+  EXPECT_THROW(heat_kernel_block(s, 0.1, rows, {static_cast<int>(s.vectors.rows())}), InvalidInputError);
+}
+
 TEST(HeatKernel, IntegratesToZeroWithoutTheConstantMode) {
   // Every phi_l is A-orthogonal to the constant, so sum_v A_v k_t(v, r) = 0.
   const Mesh m = bumpy(3);

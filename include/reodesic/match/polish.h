@@ -48,6 +48,8 @@ class PolishRowCache {
   // Computes the missing rows of `vertices` (in parallel); they stay until evicted.
   void require(const std::vector<int>& vertices);
   const float* row(int v) const { return rows_.at(v).data(); }
+  // Frees every row (the count of computed rows stays): once the polishing runs are over.
+  void release();
   std::size_t computed_rows() const { return computed_rows_; }
   static constexpr float kInf = std::numeric_limits<float>::infinity();
 

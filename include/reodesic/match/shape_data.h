@@ -49,7 +49,8 @@ class ShapeData {
   ShapeData(const Mesh& input, const ShapeOptions& options);
 
   // Heat times are shared by both shapes (unit area makes them comparable); the matcher sets them once
-  // both spectra are known. Computes the HKS descriptor f and the heat kernel to every sample.
+  // both spectra are known. Computes the HKS descriptor f (the heat kernel to the samples, Eq. 9, is
+  // kept only at the sample paths' vertices: SamplePaths).
   void set_heat_times(const std::vector<double>& times);
 
   int num_vertices() const { return mesh.num_vertices(); }
@@ -67,9 +68,12 @@ class ShapeData {
   // Stores a row computed elsewhere (Dijkstra from `vertex`, e.g. a float copy widened back), unless
   // the vertex has one already.
   void add_row(int vertex, std::vector<double> row);
+  // Frees the rows ensure_rows() and add_row() left, except those of `keep` (and the sample table): a
+  // row is #V doubles, and a match leaves hundreds (every candidate's anchors and polished images).
+  void retain_rows(std::span<const int> keep);
+  // The vertices that have such a row, ascending.
+  std::vector<int> extra_row_vertices() const;
 
-  // Heat kernel k_t(v, sample) at heat time index ti: the #V by N matrix column of that sample.
-  double heat_to_sample(int ti, int v, int sample_row) const { return heat_to_samples_[static_cast<std::size_t>(ti)](v, sample_row); }
 
   Mesh mesh;                  // unit-area copy; same vertex order as the input
   double scale = 1.0;         // input length = unit-area length * scale
@@ -90,7 +94,6 @@ class ShapeData {
  private:
   std::vector<int> sample_row_;
   std::map<int, std::vector<double>> extra_rows_;  // ordered: deterministic
-  std::vector<Eigen::MatrixXd> heat_to_samples_;   // per heat time, #V by N
 };
 
 }  // namespace reodesic

@@ -5,6 +5,8 @@
 // one-to-one map (Section 4.6.1). The filters of Section 4.8 skip incompatible pairs first.
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "reodesic/match/correspondence.h"
 
 namespace reodesic {
@@ -34,17 +36,25 @@ struct SparseOptions {
 };
 
 // U path vertices spaced evenly by arc length along the shortest path between every ordered pair of
-// samples, both endpoints included (Section 4.6, P_il).
+// samples, both endpoints included (Section 4.6, P_il), and the heat kernel from each of them to every
+// sample (Eq. 9's k_tau(p_u, r)) at the shape's heat times, if they are set. Only the path vertices
+// carry heat values: a few thousand vertices by N by the heat times, not #V by N.
 class SamplePaths {
  public:
   SamplePaths(const ShapeData& shape, int path_vertices);
   // U vertices from sample row i to sample row l; nullptr if l is unreachable from i.
   const int* path(int i, int l) const;
   int path_vertices() const { return U_; }
+  // k_tau(v, sample) at heat time index ti, for a vertex v on some path.
+  double heat(int ti, int v, int sample_row) const {
+    return heat_[static_cast<std::size_t>(ti)](slot_[static_cast<std::size_t>(v)], sample_row);
+  }
 
  private:
   int N_ = 0, U_ = 0;
   std::vector<int> vertices_;  // N * N * U, -1 where none
+  std::vector<int> slot_;      // per vertex: its row in heat_, -1 if on no path
+  std::vector<Eigen::MatrixXd> heat_;  // per heat time: path vertices by N
 };
 
 struct SparseResult {

@@ -42,6 +42,10 @@ double heat_kernel(const Spectrum& spectrum, double t, int p, int r);
 // Heat kernel for all vertices against a set of reference vertices: #V by |refs| matrix, column c is
 // k_t(., refs[c]).
 Eigen::MatrixXd heat_kernel_columns(const Spectrum& spectrum, double t, const std::vector<int>& refs);
+// The same at some vertices only: |rows| by |refs|, entry (i, c) is k_t(rows[i], refs[c]). Memory in
+// |rows|, not #V (the sparse stage needs the heat kernel at its path vertices alone).
+Eigen::MatrixXd heat_kernel_block(const Spectrum& spectrum, double t, const std::vector<int>& rows,
+                                  const std::vector<int>& refs);
 
 // Heat kernel signature k_t(v, v) for every vertex, averaged over `times` and divided by its maximum
 // so that it lies in [0, 1] (the descriptor f of the HKS filter, Section 4.8).
