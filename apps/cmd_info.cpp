@@ -38,6 +38,7 @@ void run_info(const InfoOptions& opt) {
   count("non-manifold edges", info.non_manifold_edges);
   count("non-manifold vertices", info.non_manifold_vertices);
   count("degenerate faces", info.degenerate_faces);
+  count("inward faces", info.inward_faces);
   count("unreferenced vertices", info.unreferenced_vertices);
   row("surface area", fmt::format("{:.6g}", info.surface_area));
   row("mean edge length", fmt::format("{:.6g}", info.mean_edge_length));

@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/orient.h"
 
 namespace reodesic {
 namespace {
@@ -202,6 +203,8 @@ MeshInfo mesh_info(const Mesh& mesh) {
       info.bbox_max[k] = hi(k);
     }
   }
+  Mesh oriented = mesh;
+  info.inward_faces = orient_outward(oriented).flipped_faces;
   return info;
 }
 
@@ -217,6 +220,7 @@ nlohmann::json to_json(const MeshInfo& info) {
                         {"non_manifold_edges", info.non_manifold_edges},
                         {"non_manifold_vertices", info.non_manifold_vertices},
                         {"degenerate_faces", info.degenerate_faces},
+                        {"inward_faces", info.inward_faces},
                         {"unreferenced_vertices", info.unreferenced_vertices},
                         {"surface_area", info.surface_area},
                         {"mean_edge_length", info.mean_edge_length},

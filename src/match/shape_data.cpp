@@ -10,6 +10,7 @@
 
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/normalize.h"
+#include "reodesic/geometry/orient.h"
 #include "reodesic/spectral/laplacian.h"
 
 namespace reodesic {
@@ -100,6 +101,9 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   NormalizedMesh normalized = normalize_unit_area(input);
   mesh = std::move(normalized.mesh);
   scale = normalized.scale;
+  // The normals below (the flip check, the reflected twins) follow the face winding: wound the other
+  // way, a right map would look like a mirror image (orient.h).
+  orient_outward(mesh);
   graph = build_edge_graph(mesh);
   // Unit area for the component that is matched (the largest): small debris or a second body must
   // not shrink it, or the two shapes' distances would no longer be comparable.

@@ -71,6 +71,14 @@ TEST(MeshInfo, TetrahedronIsAClosedSphere) {
   EXPECT_NEAR(info.mean_edge_length, (3 + 3 * std::sqrt(2.0)) / 6, 1e-14);  // unique edges, each once
   EXPECT_EQ(info.bbox_min, (std::array<double, 3>{0, 0, 0}));
   EXPECT_EQ(info.bbox_max, (std::array<double, 3>{1, 1, 1}));
+  EXPECT_EQ(info.inward_faces, 0);  // wound outward
+  // Wound the other way, every face is inward; with one face reversed, that face.
+  Mesh inverted = tetrahedron();
+  for (int f = 0; f < 4; ++f) std::swap(inverted.F(f, 1), inverted.F(f, 2));
+  EXPECT_EQ(mesh_info(inverted).inward_faces, 4);
+  Mesh one = tetrahedron();
+  std::swap(one.F(2, 1), one.F(2, 2));
+  EXPECT_EQ(mesh_info(one).inward_faces, 1);
 }
 
 TEST(MeshInfo, TorusGridHasGenusOne) {
@@ -176,7 +184,7 @@ TEST(MeshInfo, JsonHasEveryField) {
   EXPECT_EQ(j.at("genus"), 0.0);
   EXPECT_EQ(j.at("bbox_max"), nlohmann::json::array({1.0, 1.0, 1.0}));
   for (const char* key : {"faces", "connected_components", "boundary_loops", "boundary_edges", "non_manifold_edges",
-                          "non_manifold_vertices", "degenerate_faces", "unreferenced_vertices", "surface_area",
+                          "non_manifold_vertices", "degenerate_faces", "inward_faces", "unreferenced_vertices", "surface_area",
                           "mean_edge_length", "bbox_min"})
     EXPECT_TRUE(j.contains(key)) << key;
 }

@@ -114,6 +114,20 @@ TEST(Matcher, ReportHoldsOnlyFiniteNumbersAndNullForAnEmptyCandidate) {
   EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
 }
 
+TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
+  // The flip check reads normals from the face winding; a target written with the opposite winding
+  // convention is the same surface and must give the same map (before orient.h: the right map failed
+  // the check and a mirror image won; SCAPE 000->001 10.0 instead of 1.74).
+  const Mesh m = test::spiky_sphere(4);
+  const Mesh moved = test::rigidly_moved(m, 2.5);
+  Mesh inverted = moved;
+  for (int f = 0; f < inverted.num_faces(); ++f) std::swap(inverted.F(f, 1), inverted.F(f, 2));
+  const MatchResult a = match(m, moved, {});
+  const MatchResult b = match(m, inverted, {});
+  EXPECT_EQ(a.map, b.map);
+  EXPECT_LT(identity_error(inverted, b.map), 0.5);
+}
+
 TEST(Matcher, ReorderingTheTargetPermutesTheMap) {
   const Mesh m = test::spiky_sphere(4);
   const Mesh target = test::rigidly_moved(m);
