@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/weld.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/geometry/normalize.h"
@@ -143,7 +144,10 @@ EvalResult evaluate_map(const Mesh& target, const std::vector<int>& map,
                                           options.truth_name, k + 1, j, nv));
   }
 
-  const EdgeGraph graph = build_edge_graph(target);
+  // Geodesics on the welded target: a seam's copies are one point (weld.h), and the seam no cut.
+  const WeldedMesh welded = weld_coincident(target);
+  const EdgeGraph graph = build_edge_graph(welded.merged ? welded.mesh : target);
+  auto node = [&](int v) { return welded.merged ? welded.to_welded[static_cast<std::size_t>(v)] : v; };
   EvalResult result;
   result.target_mean_edge_length = graph.mean_edge_length();
   result.target_area = surface_area(target);
@@ -170,10 +174,10 @@ EvalResult evaluate_map(const Mesh& target, const std::vector<int>& map,
   const int groups = static_cast<int>(group_start.size()) - 1;
   tbb::parallel_for(0, groups, [&](int g) {
     const int begin = group_start[g], end = group_start[g + 1];
-    const int predicted = map[truth[order[begin]].first];
+    const int predicted = node(map[truth[order[begin]].first]);
     std::vector<int> wanted;
     wanted.reserve(end - begin);
-    for (int r = begin; r < end; ++r) wanted.push_back(truth[order[r]].second);
+    for (int r = begin; r < end; ++r) wanted.push_back(node(truth[order[r]].second));
     std::sort(wanted.begin(), wanted.end());
     wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
     // A prediction that is its own truth needs no search.
@@ -182,7 +186,7 @@ EvalResult evaluate_map(const Mesh& target, const std::vector<int>& map,
       return;
     }
     const std::vector<double> dist = dijkstra(graph, predicted, wanted);
-    for (int r = begin; r < end; ++r) result.errors[order[r]] = dist[truth[order[r]].second];
+    for (int r = begin; r < end; ++r) result.errors[order[r]] = dist[node(truth[order[r]].second)];
   });
 
   // Sums in line order: the result does not depend on the thread count.

@@ -12,6 +12,7 @@
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/weld.h"
 #include "reodesic/match/chirality.h"
 
 namespace reodesic {
@@ -54,7 +55,9 @@ void append_all(SparseMap& into, const SparseMap& from) { into.insert(into.end()
 
 }  // namespace
 
-MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options_in) {
+namespace {
+// The whole pipeline on meshes without coincident vertices (match() welds them first).
+MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOptions& options_in) {
   MatchOptions o = options_in;
   const DistanceKind kind = o.reodesics ? DistanceKind::Reodesic : DistanceKind::Geodesic;
   o.brute.distance = kind;
@@ -422,6 +425,55 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   return r;
 }
 
+// Sample pairs from welded indices back to the input's (each welded vertex: its lowest input vertex).
+void to_input_indices(SparseMap& map, const WeldedMesh& source, const WeldedMesh& target) {
+  for (VertexMatch& m : map) {
+    m.source = source.representative[static_cast<std::size_t>(m.source)];
+    m.target = target.representative[static_cast<std::size_t>(m.target)];
+  }
+}
+}  // namespace
+
+MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options) {
+  // Seams (one position, several vertex indices) would be cuts for every geodesic: matched welded,
+  // reported in the input's indices. Without coincident vertices the meshes are used as they are.
+  const WeldedMesh ws = weld_coincident(source), wt = weld_coincident(target);
+  if (ws.merged == 0 && wt.merged == 0) return match_welded(source, target, options);
+  if (options.progress)
+    options.progress(fmt::format("welded coincident vertices: {} of {} in {}, {} of {} in {}", ws.merged,
+                                 source.num_vertices(), options.source_name, wt.merged, target.num_vertices(),
+                                 options.target_name));
+  MatchResult r = match_welded(ws.mesh, wt.mesh, options);
+  for (ScoredMap& b : r.brute) to_input_indices(b.map, ws, wt);
+  to_input_indices(r.sparse.map, ws, wt);
+  to_input_indices(r.sparse.triplet, ws, wt);
+  for (SparseResult& x : r.sparse_candidates) {
+    to_input_indices(x.map, ws, wt);
+    to_input_indices(x.triplet, ws, wt);
+  }
+  to_input_indices(r.refined.map, ws, wt);
+  to_input_indices(r.refined.robust, ws, wt);
+  to_input_indices(r.dense_triplet, ws, wt);
+  to_input_indices(r.anchors, ws, wt);
+  to_input_indices(r.polished.map, ws, wt);
+  // Every input vertex takes its welded vertex's image (a seam's copies map alike).
+  std::vector<int> map(static_cast<std::size_t>(source.num_vertices()), -1);
+  int unmatched = 0;
+  for (std::size_t v = 0; v < map.size(); ++v) {
+    const int t = r.map[static_cast<std::size_t>(ws.to_welded[v])];
+    map[v] = t < 0 ? -1 : wt.representative[static_cast<std::size_t>(t)];
+    unmatched += map[v] < 0;
+  }
+  r.map = map;
+  r.dense.map = std::move(map);
+  r.dense.unmatched = unmatched;  // no_candidate and inconsistent stay counts of welded vertices
+  r.source_vertices = source.num_vertices();
+  r.target_vertices = target.num_vertices();
+  r.welded_source = ws.merged;
+  r.welded_target = wt.merged;
+  return r;
+}
+
 namespace {
 nlohmann::json pairs_json(const SparseMap& map) {
   nlohmann::json a = nlohmann::json::array();
@@ -493,6 +545,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
   j["anchors"] = {{"count", r.anchors.size()}};
   j["dense"] = {{"source_vertices", r.source_vertices},
                 {"target_vertices", r.target_vertices},
+                {"welded_source_vertices", r.welded_source},
+                {"welded_target_vertices", r.welded_target},
                 {"unmatched", r.dense.unmatched},
                 {"no_candidate", r.dense.no_candidate},
                 {"inconsistent", r.dense.inconsistent},

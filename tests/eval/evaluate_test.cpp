@@ -23,6 +23,7 @@
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/shapes/procedural.h"
+#include "../match/test_shapes.h"
 
 namespace reodesic {
 namespace {
@@ -158,6 +159,34 @@ TEST(EvaluateMap, RandomMapGivesTheMeanGeodesicDistance) {
   EXPECT_NEAR(r.mean_error / mean_distance, 1.0, 0.08);
   EXPECT_NEAR(r.d_grd, r.mean_error / graph.mean_edge_length(), 1e-9);
   EXPECT_LT(r.fractions.back(), 0.5);  // a random map is mostly wrong
+}
+
+TEST(EvaluateMap, SeamCopiesAreOnePoint) {
+  // The same surface with a texture-like seam (copies of the seam's vertices at the end): a map onto
+  // the copies or the originals has the errors it has on the closed surface.
+  const Mesh closed = icosphere(3);
+  const Mesh cut = test::with_seam(closed);
+  const int n = closed.num_vertices();
+  ASSERT_GT(cut.num_vertices(), n);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::vector<int> map(static_cast<std::size_t>(n));
+  for (int& v : map) v = pick(rng);
+  const EvalResult a = evaluate_map(closed, map, identity_truth(n));
+  const EvalResult b = evaluate_map(cut, map, identity_truth(n));
+  EXPECT_NEAR(b.d_grd, a.d_grd, 1e-12);
+  for (int k = 0; k < n; ++k) EXPECT_NEAR(b.errors[k], a.errors[k], 1e-12);
+  // Predicting a seam copy of the true vertex is no error.
+  std::vector<std::pair<int, int>> truth;
+  std::vector<int> onto_copies(static_cast<std::size_t>(n), -1);
+  for (int v = n; v < cut.num_vertices(); ++v)
+    for (int o = 0; o < n; ++o)
+      if (cut.V.row(o) == cut.V.row(v)) {
+        truth.push_back({o, o});
+        onto_copies[static_cast<std::size_t>(o)] = v;
+      }
+  ASSERT_FALSE(truth.empty());
+  EXPECT_EQ(evaluate_map(cut, onto_copies, truth).d_grd, 0.0);
 }
 
 TEST(EvaluateMap, IndependentOfThreadCount) {

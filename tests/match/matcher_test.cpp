@@ -12,6 +12,7 @@
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/geometry/weld.h"
 #include "reodesic/match/matcher.h"
 #include "test_shapes.h"
 
@@ -126,6 +127,28 @@ TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
   const MatchResult b = match(m, inverted, {});
   EXPECT_EQ(a.map, b.map);
   EXPECT_LT(identity_error(inverted, b.map), 0.5);
+}
+
+TEST(Matcher, SeamCopiesAreWeldedAndMapLikeTheirVertex) {
+  // A texture seam (one position, two indices) is a cut for geodesics unless welded (weld.h).
+  const Mesh m = test::spiky_sphere(4);
+  const Mesh moved = test::rigidly_moved(m, 2.5);
+  const MatchResult plain = match(m, moved, {});
+  const Mesh seam_target = test::with_seam(moved), seam_source = test::with_seam(m);
+  ASSERT_GT(seam_target.num_vertices(), moved.num_vertices());
+  // The same target with a seam: the same map (its copies are never named, the lowest index is).
+  const MatchResult t = match(m, seam_target, {});
+  EXPECT_EQ(t.map, plain.map);
+  EXPECT_EQ(t.welded_target, seam_target.num_vertices() - moved.num_vertices());
+  EXPECT_EQ(t.target_vertices, seam_target.num_vertices());
+  // A source with a seam: one entry per input vertex, a copy mapped like its original.
+  const MatchResult s = match(seam_source, moved, {});
+  ASSERT_EQ(s.map.size(), static_cast<std::size_t>(seam_source.num_vertices()));
+  EXPECT_TRUE(std::equal(plain.map.begin(), plain.map.end(), s.map.begin()));
+  const WeldedMesh w = weld_coincident(seam_source);
+  for (int v = m.num_vertices(); v < seam_source.num_vertices(); ++v)
+    EXPECT_EQ(s.map[static_cast<std::size_t>(v)], s.map[static_cast<std::size_t>(w.to_welded[static_cast<std::size_t>(v)])]);
+  for (const VertexMatch& x : s.polished.map) EXPECT_LT(x.source, m.num_vertices());
 }
 
 TEST(Matcher, ReorderingTheTargetPermutesTheMap) {

@@ -59,4 +59,32 @@ inline std::vector<int> random_permutation(int n, unsigned seed) {
   return p;
 }
 
+// A texture-seam-like cut: the vertices where faces above z = 0 meet faces below it, on the x > 0 half,
+// get copies at the end (same positions), and the faces above use the copies. Vertex i < #V of the
+// result is vertex i of m.
+inline Mesh with_seam(const Mesh& m) {
+  const int n = m.num_vertices();
+  std::vector<char> above(static_cast<std::size_t>(m.num_faces())), lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double z = (m.V(m.F(f, 0), 2) + m.V(m.F(f, 1), 2) + m.V(m.F(f, 2), 2)) / 3;
+    above[static_cast<std::size_t>(f)] = z >= 0;
+    for (int k = 0; k < 3; ++k) (z >= 0 ? hi : lo)[static_cast<std::size_t>(m.F(f, k))] = 1;
+  }
+  std::vector<int> copy(static_cast<std::size_t>(n), -1);
+  int next = n;
+  for (int v = 0; v < n; ++v)
+    if (lo[static_cast<std::size_t>(v)] && hi[static_cast<std::size_t>(v)] && m.V(v, 0) > 0) copy[static_cast<std::size_t>(v)] = next++;
+  Mesh out;
+  out.V.resize(next, 3);
+  out.V.topRows(n) = m.V;
+  for (int v = 0; v < n; ++v)
+    if (copy[static_cast<std::size_t>(v)] >= 0) out.V.row(copy[static_cast<std::size_t>(v)]) = m.V.row(v);
+  out.F = m.F;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (above[static_cast<std::size_t>(f)])
+      for (int k = 0; k < 3; ++k)
+        if (const int c = copy[static_cast<std::size_t>(out.F(f, k))]; c >= 0) out.F(f, k) = c;
+  return out;
+}
+
 }  // namespace reodesic::test

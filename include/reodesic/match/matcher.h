@@ -143,6 +143,9 @@ struct MatchResult {
   std::vector<double> heat_times;
   StageTimes times;
   int source_vertices = 0, target_vertices = 0;
+  // Input vertices joined to a coincident one before matching (weld.h); their map entries are their
+  // welded vertex's, and the sample pairs above name the lowest input vertex of each welded one.
+  int welded_source = 0, welded_target = 0;
 };
 
 // Throws InvalidInputError for shapes the method cannot serve (fewer vertices than samples, no area).
