@@ -73,6 +73,8 @@ class PathVectors {
   PathVectors(const ShapeData& shape, const SamplePaths& paths, const std::vector<int>& triplet_rows,
               const std::vector<char>& wanted_pair, bool heat)
       : N_(shape.num_samples()), U_(paths.path_vertices()) {
+    if (heat && !paths.has_heat())
+      throw Error("internal: heat vectors need the sample paths built after ShapeData::set_heat_times");
     const int T = heat ? static_cast<int>(shape.heat_times.size()) : 1;
     D_ = 5 * T;
     data_.assign(static_cast<std::size_t>(N_) * N_ * U_ * D_, 0.0f);

@@ -45,6 +45,7 @@ class SamplePaths {
   // U vertices from sample row i to sample row l; nullptr if l is unreachable from i.
   const int* path(int i, int l) const;
   int path_vertices() const { return U_; }
+  bool has_heat() const { return !heat_.empty(); }  // false if the shape's heat times were not set
   // k_tau(v, sample) at heat time index ti, for a vertex v on some path.
   double heat(int ti, int v, int sample_row) const {
     return heat_[static_cast<std::size_t>(ti)](slot_[static_cast<std::size_t>(v)], sample_row);
