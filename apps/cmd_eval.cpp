@@ -51,7 +51,7 @@ void print_text(const EvalResult& r) {
 void register_eval(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   auto* sub = app.add_subcommand("eval", "Measure a map against ground truth (D_grd, Eq. 14; error-fraction curve)");
-  sub->add_option("TARGET", args->target, "target mesh (OFF, OBJ or PLY)")->required();
+  sub->add_option("TARGET", args->target, "target mesh (OFF, OBJ, PLY or STL)")->required();
   sub->add_option("MAP", args->map, "map: one line per source vertex, the target vertex or -1")->required();
   sub->add_option("TRUTH", args->truth, "ground truth: lines \"i j\" (source vertex, target vertex)")->required();
   sub->add_flag("--json", args->json, "print the result as JSON");

@@ -50,8 +50,8 @@ void run_info(const InfoOptions& opt) {
 
 void register_info(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
-  auto* sub = app.add_subcommand("info", "Print the topology and geometry statistics of a mesh (OFF, OBJ, PLY)");
-  sub->add_option("mesh", opt->mesh, "Mesh file (.off, .obj or .ply)")->required();
+  auto* sub = app.add_subcommand("info", "Print the topology and geometry statistics of a mesh (OFF, OBJ, PLY, STL)");
+  sub->add_option("mesh", opt->mesh, "Mesh file (.off, .obj, .ply or .stl)")->required();
   sub->add_flag("--json", opt->json, "Print one JSON object instead of aligned text");
   sub->callback([opt] { run_info(*opt); });
 }

@@ -23,8 +23,8 @@ void register_match(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand("match", "Dense correspondence from SOURCE to TARGET, computed from scratch");
-  sub->add_option("SOURCE", args->source, "source mesh (OFF, OBJ or PLY)")->required();
-  sub->add_option("TARGET", args->target, "target mesh (OFF, OBJ or PLY)")->required();
+  sub->add_option("SOURCE", args->source, "source mesh (OFF, OBJ, PLY or STL)")->required();
+  sub->add_option("TARGET", args->target, "target mesh (OFF, OBJ, PLY or STL)")->required();
   sub->add_option("-o,--output", args->map, "MAP: one line per source vertex, its target vertex or -1")->required();
   sub->add_option("--report", args->report, "JSON report: parameters, brute-force/sparse/robust maps, D_iso, stage times");
   sub->add_option("--html", args->html, "write a self-contained HTML report: both shapes in 3D, colours carried through the map");

@@ -64,7 +64,7 @@ void register_symmetry(CLI::App& app) {
   auto* sub = app.add_subcommand("symmetry",
                                  "Mirror symmetry of the most symmetric given pose (ICP on the plane) as a self-map, for "
                                  "eval/bench --symmetry");
-  sub->add_option("MESH", a->meshes, "one or more poses sharing vertex ids (OFF, OBJ or PLY); the most symmetric is used")
+  sub->add_option("MESH", a->meshes, "one or more poses sharing vertex ids (OFF, OBJ, PLY or STL); the most symmetric is used")
       ->required();
   sub->add_option("-o,--out", a->out, "output: one line per vertex, its mirror vertex (-1 if no face uses it)")->required();
   sub->footer("Example: reodesic symmetry ../shared/data/faust/meshes/*.ply -o faust.sym");

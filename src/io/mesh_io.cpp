@@ -12,12 +12,13 @@
 //   - OFF: a face index `1.5` is read as 1 without complaint.
 //   - All: the answer is a bool, so the cause (truncated? which line? NaN?) is lost; warnings go to
 //     std::cerr; the point type must be a CGAL kernel point (std::array does not compile).
-// The formats are small, so this file holds three careful readers instead (about as long as the glue
+// The formats are small, so this file holds careful readers instead (STL's came later) (about as long as the glue
 // and post-checks CGAL would have needed). Each reads the whole file into memory once and parses it
 // with std::from_chars: a 60K-vertex OFF takes a few tens of milliseconds.
 #include "reodesic/io/mesh_io.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <charconv>
@@ -28,6 +29,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -155,12 +157,19 @@ class Lines {
 
 // Text formats must be text: a NUL or other control byte means a binary or corrupt file, which would
 // otherwise surface as a puzzling parse error far into it.
-void require_text(std::string_view text, const char* format, const Reporter& report) {
+// The offset of the first control byte that text does not hold, or the size if there is none.
+std::size_t first_binary_byte(std::string_view text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t' && c != '\f' && c != '\v')
-      report.fail(fmt::format("not a text {} file (binary byte 0x{:02x} at offset {})", format, c, i));
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t' && c != '\f' && c != '\v') return i;
   }
+  return text.size();
+}
+
+void require_text(std::string_view text, const char* format, const Reporter& report) {
+  if (const std::size_t i = first_binary_byte(text); i < text.size())
+    report.fail(fmt::format("not a text {} file (binary byte 0x{:02x} at offset {})", format,
+                            static_cast<unsigned char>(text[i]), i));
 }
 
 void check_coordinate(double value, std::string_view token, long long vertex, const Reporter& report,
@@ -757,6 +766,95 @@ Mesh to_mesh(const Soup& soup) {
 }
 
 // ---------------------------------------------------------------------------------------------------
+// STL (binary and ASCII). STL lists every triangle with its own three corners; the mesh's vertices are
+// the distinct corner positions (bit-identical coordinates), numbered in order of first appearance, so
+// the triangles share them and the surface is connected. Binary: 80-byte header, uint32 count, then
+// 50 bytes a triangle (normal, three corners as little-endian float32, attribute). A file whose size is
+// exactly that is binary even if it starts with "solid" (many exporters write that into the header).
+
+struct StlCorners {
+  Soup soup;
+  std::map<std::array<double, 3>, int> index;  // position -> vertex
+  void add(const std::array<double, 3>& p) {
+    const auto [it, fresh] = index.emplace(p, soup.num_vertices());
+    if (fresh) soup.xyz.insert(soup.xyz.end(), p.begin(), p.end());
+    soup.tris.push_back(it->second);
+  }
+};
+
+// A little-endian uint32 at `p`, on any host.
+std::uint32_t little_endian_u32(const char* p) {
+  const auto* b = reinterpret_cast<const unsigned char*>(p);
+  return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 | static_cast<std::uint32_t>(b[2]) << 16 |
+         static_cast<std::uint32_t>(b[3]) << 24;
+}
+
+Soup read_stl(std::string_view data, const Reporter& report) {
+  StlCorners c;
+  const std::uint32_t count = data.size() >= 84 ? little_endian_u32(data.data() + 80) : 0;
+  const bool binary = data.size() >= 84 && data.size() == 84 + 50 * static_cast<std::uint64_t>(count);
+  if (binary) {
+    if (count == 0) report.fail("binary STL with no triangles");
+    for (std::uint32_t t = 0; t < count; ++t)
+      for (int k = 0; k < 3; ++k) {
+        std::array<double, 3> p{};
+        for (int d = 0; d < 3; ++d) {
+          const std::uint32_t bits =
+              little_endian_u32(data.data() + 84 + 50 * static_cast<std::size_t>(t) + 12 + 12 * k + 4 * d);
+          p[static_cast<std::size_t>(d)] = static_cast<double>(std::bit_cast<float>(bits));
+          if (!std::isfinite(p[static_cast<std::size_t>(d)]))
+            report.fail(fmt::format("binary STL: triangle {} has a non-finite coordinate", t));
+        }
+        c.add(p);
+      }
+    return std::move(c.soup);
+  }
+  std::string_view head = data.substr(0, std::min<std::size_t>(data.size(), 512));
+  while (!head.empty() && is_space(head.front())) head.remove_prefix(1);
+  // Text after "solid" makes it ASCII; a binary byte means a binary file of the wrong size instead.
+  if (!head.starts_with("solid") || first_binary_byte(data) < data.size()) {
+    if (data.size() >= 84)
+      report.fail(fmt::format("binary STL header declares {} triangles ({} bytes), but the file has {} bytes", count,
+                              84 + 50 * static_cast<std::uint64_t>(count), data.size()));
+    report.fail(fmt::format("truncated: {} bytes is too short for a binary STL and it is no ASCII STL", data.size()));
+  }
+  Lines lines(data);
+  std::string_view line;
+  int in_facet = -1;  // corners seen in the open facet, -1 outside one
+  long long facet_line = 0;
+  while (lines.next(line)) {
+    Tokens tokens(line);
+    std::string_view word;
+    tokens.next(word);
+    if (word == "facet") {
+      if (in_facet >= 0) report.fail_at(lines.line_no(), "'facet' inside another facet");
+      in_facet = 0;
+      facet_line = lines.line_no();
+    } else if (word == "vertex") {
+      if (in_facet < 0) report.fail_at(lines.line_no(), "'vertex' outside a facet");
+      std::array<double, 3> p{};
+      for (int d = 0; d < 3; ++d) {
+        std::string_view token;
+        if (!tokens.next(token)) report.fail_at(lines.line_no(), "vertex with fewer than 3 coordinates");
+        if (!parse_double(token, p[static_cast<std::size_t>(d)]))
+          report.fail_at(lines.line_no(), fmt::format("{} is not a number", quote(token)));
+        check_coordinate(p[static_cast<std::size_t>(d)], token, c.soup.num_vertices(), report, lines.line_no());
+      }
+      if (++in_facet > 3) report.fail_at(facet_line, "facet with more than 3 vertices");
+      c.add(p);
+    } else if (word == "endfacet") {
+      if (in_facet != 3)
+        report.fail_at(facet_line, fmt::format("facet with {} vertices (expected 3)", std::max(in_facet, 0)));
+      in_facet = -1;
+    }
+    // solid, outer loop, endloop, endsolid and the facet normal carry nothing the mesh needs.
+  }
+  if (in_facet >= 0) report.fail_at(facet_line, "truncated: the last facet has no 'endfacet'");
+  if (c.soup.tris.empty()) report.fail("no faces");
+  return std::move(c.soup);
+}
+
+// ---------------------------------------------------------------------------------------------------
 // Writing
 
 void check_writable(const std::string& name, const Mesh& mesh, const std::optional<Eigen::MatrixXd>& colors) {
@@ -865,13 +963,14 @@ Mesh read_mesh(const fs::path& path) {
   const std::string name = path.string();
   const Reporter report(name);
   const std::string ext = lowercase_extension(path);
-  if (ext != ".off" && ext != ".obj" && ext != ".ply")
-    report.fail(ext.empty() ? std::string("no file extension (expected .off, .obj or .ply)")
-                            : fmt::format("unsupported mesh file extension {} (expected .off, .obj or .ply)",
+  if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl")
+    report.fail(ext.empty() ? std::string("no file extension (expected .off, .obj, .ply or .stl)")
+                            : fmt::format("unsupported mesh file extension {} (expected .off, .obj, .ply or .stl)",
                                           quote(ext)));
   const std::string data = read_whole_file(path, name);
   if (data.empty()) report.fail("the file is empty");
   std::string_view text(data);
+  if (ext == ".stl") return to_mesh(read_stl(text, report));  // binary: no byte-order mark to strip
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte-order mark
   const Soup soup = ext == ".off" ? read_off(text, report) : ext == ".obj" ? read_obj(text, report)
                                                                            : read_ply(text, report);

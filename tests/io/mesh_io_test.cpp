@@ -22,6 +22,7 @@
 #include <fmt/core.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/shapes/procedural.h"
 
 namespace reodesic {
 namespace {
@@ -69,6 +70,45 @@ Eigen::MatrixXi faces(std::initializer_list<std::array<int, 3>> rows) {
   Eigen::Index i = 0;
   for (const auto& r : rows) F.row(i++) << r[0], r[1], r[2];
   return F;
+}
+
+// STL bytes of a mesh: binary (header, count, 50 bytes a triangle, little-endian float32) or ASCII.
+std::string binary_stl(const Mesh& m, const std::string& header = "solid but binary") {
+  std::string s = header;
+  s.resize(80, ' ');
+  auto put32 = [&](std::uint32_t x) {
+    for (int k = 0; k < 4; ++k) s += static_cast<char>((x >> (8 * k)) & 0xff);
+  };
+  put32(static_cast<std::uint32_t>(m.num_faces()));
+  for (int f = 0; f < m.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) put32(0);  // the normal (ignored)
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) put32(std::bit_cast<std::uint32_t>(static_cast<float>(m.V(m.F(f, k), d))));
+    s += std::string(2, '\0');
+  }
+  return s;
+}
+
+double as_float(double x) { return static_cast<double>(static_cast<float>(x)); }
+
+std::string ascii_stl(const Mesh& m) {
+  std::string s = "solid test\n";
+  for (int f = 0; f < m.num_faces(); ++f) {
+    s += "  facet normal 0 0 1\n    outer loop\n";
+    for (int k = 0; k < 3; ++k)
+      s += fmt::format("      vertex {} {} {}\n", as_float(m.V(m.F(f, k), 0)), as_float(m.V(m.F(f, k), 1)),
+                       as_float(m.V(m.F(f, k), 2)));  // the float values, written exactly
+    s += "    endloop\n  endfacet\n";
+  }
+  return s + "endsolid test\n";
+}
+
+const std::string kStlFacet = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n";
+
+std::string nan_binary_stl() {
+  Mesh m = icosphere(0);
+  m.V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  return binary_stl(m);
 }
 
 // The tetrahedron-ish corner set that most small files below use.
@@ -361,6 +401,28 @@ Mesh random_mesh(int nv, int nf, unsigned seed) {
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) m.F(f, k) = idx(rng);
   return m;
+}
+
+TEST(MeshIoStl, BinaryAndAsciiShareCornersAndKeepTheSurface) {
+  TempDir dir;
+  const Mesh m = icosphere(2);
+  for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"b.stl", binary_stl(m)}, {"a.stl", ascii_stl(m)}}) {
+    write_bytes(dir / name, bytes);
+    const Mesh r = read_mesh(dir / name);
+    // One vertex per distinct corner: the sphere is connected and closed again, not a triangle soup.
+    ASSERT_EQ(r.num_vertices(), m.num_vertices()) << name;
+    ASSERT_EQ(r.num_faces(), m.num_faces()) << name;
+    // Vertices in order of first appearance; each face's corners are the file's, as float32.
+    for (int f = 0; f < m.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 3; ++d)
+          EXPECT_EQ(r.V(r.F(f, k), d), static_cast<double>(static_cast<float>(m.V(m.F(f, k), d)))) << name;
+    EXPECT_EQ(r.F(0, 0), 0);
+    EXPECT_EQ(r.F(0, 1), 1);
+    EXPECT_EQ(r.F(0, 2), 2);
+  }
+  // A binary file whose header starts with "solid" is still binary (its size says so).
+  EXPECT_EQ(binary_stl(m).substr(0, 5), "solid");
 }
 
 TEST(MeshIoWrite, RoundTripsExactlyInEveryFormat) {
@@ -681,7 +743,19 @@ std::vector<BadCase> bad_cases() {
        "property double z\nelement face 100\nproperty list int int vertex_indices\nend_header\n" +
            random_bytes(4),
        ""},
-      {"UnknownExtension", "mesh.stl", "solid x\nendsolid x\n", "unsupported mesh file extension"},
+      {"UnknownExtension", "mesh.3ds", "solid x\nendsolid x\n", "unsupported mesh file extension"},
+      {"NoFacetsStl", "none.stl", "solid x\nendsolid x\n", "no faces"},
+      {"TwoCornerFacetStl", "two.stl", kStlFacet + "endloop\nendfacet\nendsolid t\n", "facet with 2 vertices"},
+      {"FourCornerFacetStl", "four.stl", kStlFacet + "vertex 0 1 0\nvertex 1 1 0\nendloop\nendfacet\n", "more than 3"},
+      {"OpenFacetStl", "open.stl", kStlFacet + "vertex 0 1 0\n", "no 'endfacet'"},
+      {"NanStl", "nan.stl", kStlFacet + "vertex 0 nan 0\nendloop\nendfacet\n", "non-finite"},
+      {"TextCoordinateStl", "text.stl", kStlFacet + "vertex 0 y 0\nendloop\nendfacet\n", "'y' is not a number"},
+      {"VertexOutsideFacetStl", "outside.stl", "solid t\nvertex 0 0 0\n", "outside a facet"},
+      {"TruncatedBinaryStl", "trunc_b.stl", binary_stl(icosphere(1)).substr(0, 300), "header declares 80 triangles"},
+      {"ShortBinaryStl", "short.stl", std::string(40, 'x'), "too short"},
+      {"EmptyBinaryStl", "zero.stl", binary_stl(Mesh{}), "no triangles"},
+      {"NanBinaryStl", "nan_b.stl", nan_binary_stl(), "non-finite"},
+      {"RandomBytesStl", "random.stl", random_bytes(5), "binary STL header declares"},
       {"NoExtension", "mesh", "OFF\n", "no file extension"},
   };
 }

@@ -11,7 +11,9 @@ namespace reodesic {
 
 // Reads OFF (ASCII, with or without colours, comments), OBJ (v and f lines; polygons fan-triangulated;
 // texture and normal indices ignored) and PLY (ASCII and binary, both byte orders, float or double
-// coordinates, extra vertex properties skipped), chosen by the file extension (case-insensitive).
+// coordinates, extra vertex properties skipped) and STL (binary and ASCII; STL has no vertex indices, so
+// the vertices are the distinct corner positions in order of first appearance, and triangles that
+// share a corner share the vertex), chosen by the file extension (case-insensitive).
 // Throws IOError (missing/unreadable file) or InvalidInputError (empty, truncated, wrong header, face
 // index out of range, NaN/Inf coordinate, face with fewer than 3 vertices, ...), each with one line
 // that names the file and the problem.
