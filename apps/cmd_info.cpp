@@ -39,6 +39,7 @@ void run_info(const InfoOptions& opt) {
   count("non-manifold vertices", info.non_manifold_vertices);
   count("degenerate faces", info.degenerate_faces);
   count("inward faces", info.inward_faces);
+  count("seam vertices", info.seam_vertices);
   count("unreferenced vertices", info.unreferenced_vertices);
   row("surface area", fmt::format("{:.6g}", info.surface_area));
   row("mean edge length", fmt::format("{:.6g}", info.mean_edge_length));

@@ -11,6 +11,7 @@
 
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/orient.h"
+#include "reodesic/geometry/weld.h"
 
 namespace reodesic {
 namespace {
@@ -205,6 +206,7 @@ MeshInfo mesh_info(const Mesh& mesh) {
   }
   Mesh oriented = mesh;
   info.inward_faces = orient_outward(oriented).flipped_faces;
+  info.seam_vertices = weld_coincident(mesh).merged;
   return info;
 }
 
@@ -221,6 +223,7 @@ nlohmann::json to_json(const MeshInfo& info) {
                         {"non_manifold_vertices", info.non_manifold_vertices},
                         {"degenerate_faces", info.degenerate_faces},
                         {"inward_faces", info.inward_faces},
+                        {"seam_vertices", info.seam_vertices},
                         {"unreferenced_vertices", info.unreferenced_vertices},
                         {"surface_area", info.surface_area},
                         {"mean_edge_length", info.mean_edge_length},

@@ -79,6 +79,11 @@ TEST(MeshInfo, TetrahedronIsAClosedSphere) {
   Mesh one = tetrahedron();
   std::swap(one.F(2, 1), one.F(2, 2));
   EXPECT_EQ(mesh_info(one).inward_faces, 1);
+  EXPECT_EQ(info.seam_vertices, 0);
+  // Two triangles sharing an edge, the second with its own copies of the edge's ends: a seam of 2.
+  const Mesh seam = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}, {4, 3, 5}});
+  EXPECT_EQ(mesh_info(seam).seam_vertices, 2);
+  EXPECT_EQ(mesh_info(seam).connected_components, 2);  // as read: the copies cut the square in two
 }
 
 TEST(MeshInfo, TorusGridHasGenusOne) {
@@ -184,7 +189,7 @@ TEST(MeshInfo, JsonHasEveryField) {
   EXPECT_EQ(j.at("genus"), 0.0);
   EXPECT_EQ(j.at("bbox_max"), nlohmann::json::array({1.0, 1.0, 1.0}));
   for (const char* key : {"faces", "connected_components", "boundary_loops", "boundary_edges", "non_manifold_edges",
-                          "non_manifold_vertices", "degenerate_faces", "inward_faces", "unreferenced_vertices", "surface_area",
+                          "non_manifold_vertices", "degenerate_faces", "inward_faces", "seam_vertices", "unreferenced_vertices", "surface_area",
                           "mean_edge_length", "bbox_min"})
     EXPECT_TRUE(j.contains(key)) << key;
 }

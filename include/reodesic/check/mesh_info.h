@@ -21,6 +21,7 @@ struct MeshInfo {
   int non_manifold_vertices = 0;   // vertices whose incident faces form more than one fan
   int degenerate_faces = 0;        // zero area (or repeated corner)
   int inward_faces = 0;            // faces the matcher reverses for a consistent, outward winding (orient.h)
+  int seam_vertices = 0;           // boundary vertices at another's exact position, joined by the matcher (weld.h)
   int unreferenced_vertices = 0;
   double surface_area = 0;
   double mean_edge_length = 0;
