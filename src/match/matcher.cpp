@@ -112,8 +112,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.times.laplacian = S->times.laplacian + T->times.laplacian;
   r.times.eigen = S->times.eigen + T->times.eigen;
   r.times.sampling = S->times.sampling + T->times.sampling;
-  say(fmt::format("shapes: {} and {} vertices, lambda_1 {:.3g}/{:.3g}, {} samples ({:.2f} s)", S->num_vertices(),
-                  T->num_vertices(), S->spectrum.values[0], T->spectrum.values[0], S->num_samples(), since(start)));
+  say(fmt::format("shapes: {} and {} vertices, lambda_1 {:.3g}/{:.3g}, {} samples ({:.2f} s){}", S->num_vertices(),
+                  T->num_vertices(), S->spectrum.values[0], T->spectrum.values[0], S->num_samples(), since(start),
+                  S->turned_faces + T->turned_faces > 0
+                      ? fmt::format(", faces turned outward: {} and {}", S->turned_faces, T->turned_faces)
+                      : std::string()));
 
   // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
   auto t0 = Clock::now();

@@ -103,7 +103,7 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   scale = normalized.scale;
   // The normals below (the flip check, the reflected twins) follow the face winding: wound the other
   // way, a right map would look like a mirror image (orient.h).
-  orient_outward(mesh);
+  turned_faces = orient_outward(mesh).flipped_faces;
   graph = build_edge_graph(mesh);
   // Unit area for the component that is matched (the largest): small debris or a second body must
   // not shrink it, or the two shapes' distances would no longer be comparable.

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include "reodesic/core/errors.h"
@@ -124,8 +125,13 @@ TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
   Mesh inverted = moved;
   for (int f = 0; f < inverted.num_faces(); ++f) std::swap(inverted.F(f, 1), inverted.F(f, 2));
   const MatchResult a = match(m, moved, {});
-  const MatchResult b = match(m, inverted, {});
+  std::vector<std::string> lines;
+  MatchOptions told;
+  told.progress = [&](const std::string& line) { lines.push_back(line); };
+  const MatchResult b = match(m, inverted, told);
   EXPECT_EQ(a.map, b.map);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines[0].find(fmt::format("faces turned outward: 0 and {}", inverted.num_faces())), std::string::npos) << lines[0];
   EXPECT_LT(identity_error(inverted, b.map), 0.5);
 }
 

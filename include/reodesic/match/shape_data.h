@@ -89,6 +89,7 @@ class ShapeData {
   std::unique_ptr<BarycentricGeodesic> barycentric;  // Eqs. (12)-(13)
   double max_geodesic = 0;    // largest sample-to-vertex geodesic (the diameter estimate behind zeta)
   double sampling_radius = 0; // mean distance from a sample to its nearest other sample
+  int turned_faces = 0;       // faces whose winding orient_outward() reversed (0 for a consistent mesh)
   ShapeTimes times;
 
  private:
