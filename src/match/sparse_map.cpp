@@ -41,7 +41,14 @@ SamplePaths::SamplePaths(const ShapeData& shape, int path_vertices) : N_(shape.n
   slot_.assign(static_cast<std::size_t>(shape.num_vertices()), -1);
   for (std::size_t k = 0; k < on_path.size(); ++k) slot_[static_cast<std::size_t>(on_path[k])] = static_cast<int>(k);
   const std::vector<int> refs(shape.samples.sources.begin(), shape.samples.sources.end());
-  for (double t : shape.heat_times) heat_.push_back(heat_kernel_block(shape.spectrum, t, on_path, refs));
+  times_ = shape.heat_times.size();
+  heat_.assign(on_path.size() * static_cast<std::size_t>(N_) * times_, 0.0);
+  for (std::size_t t = 0; t < times_; ++t) {
+    const Eigen::MatrixXd block = heat_kernel_block(shape.spectrum, shape.heat_times[t], on_path, refs);
+    for (Eigen::Index k = 0; k < block.rows(); ++k)
+      for (Eigen::Index c = 0; c < block.cols(); ++c)
+        heat_[(static_cast<std::size_t>(k) * static_cast<std::size_t>(N_) + static_cast<std::size_t>(c)) * times_ + t] = block(k, c);
+  }
 }
 
 const int* SamplePaths::path(int i, int l) const {

@@ -5,8 +5,6 @@
 // one-to-one map (Section 4.6.1). The filters of Section 4.8 skip incompatible pairs first.
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "reodesic/match/correspondence.h"
 
 namespace reodesic {
@@ -48,14 +46,18 @@ class SamplePaths {
   bool has_heat() const { return !heat_.empty(); }  // false if the shape's heat times were not set
   // k_tau(v, sample) at heat time index ti, for a vertex v on some path.
   double heat(int ti, int v, int sample_row) const {
-    return heat_[static_cast<std::size_t>(ti)](slot_[static_cast<std::size_t>(v)], sample_row);
+    const auto slot = static_cast<std::size_t>(slot_[static_cast<std::size_t>(v)]);
+    return heat_[(slot * static_cast<std::size_t>(N_) + static_cast<std::size_t>(sample_row)) * times_ + static_cast<std::size_t>(ti)];
   }
 
  private:
   int N_ = 0, U_ = 0;
   std::vector<int> vertices_;  // N * N * U, -1 where none
   std::vector<int> slot_;      // per vertex: its row in heat_, -1 if on no path
-  std::vector<Eigen::MatrixXd> heat_;  // per heat time: path vertices by N
+  // Path vertex by sample by heat time, the times innermost: Eq. 9 reads all times of one vertex and
+  // sample together.
+  std::vector<double> heat_;
+  std::size_t times_ = 0;
 };
 
 struct SparseResult {
