@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/edge_faces.h"
 #include "reodesic/geometry/orient.h"
 #include "reodesic/geometry/weld.h"
 
@@ -36,10 +37,6 @@ class DisjointSets {
   std::vector<int> parent_;
 };
 
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (lo << 32) | hi;
-}
 int key_lo(std::uint64_t k) { return static_cast<int>(k >> 32); }
 int key_hi(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
 

@@ -7,32 +7,19 @@
 #include <cstdint>
 #include <queue>
 #include <unordered_map>
+#include <vector>
 
 #include <Eigen/Geometry>
-#include <vector>
+
+#include "reodesic/geometry/edge_faces.h"
 
 namespace reodesic {
 
 OrientStats orient_outward(Mesh& mesh) {
   OrientStats stats;
   const int F = mesh.num_faces();
-  // Each undirected edge: the faces that use it (up to two kept; more marks it non-manifold).
-  struct EdgeFaces {
-    int face[2] = {-1, -1};
-    int count = 0;
-  };
-  std::unordered_map<std::uint64_t, EdgeFaces> edges;
-  edges.reserve(static_cast<std::size_t>(F) * 2);
-  auto key = [](int a, int b) {
-    const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
-    return (lo << 32) | hi;
-  };
-  for (int f = 0; f < F; ++f)
-    for (int k = 0; k < 3; ++k) {
-      EdgeFaces& e = edges[key(mesh.F(f, k), mesh.F(f, (k + 1) % 3))];
-      if (e.count < 2) e.face[e.count] = f;
-      ++e.count;
-    }
+  // Each undirected edge: the faces that use it (two kept; a count above two marks it non-manifold).
+  const std::unordered_map<std::uint64_t, EdgeFaces> edges = edge_faces(mesh);
   // Does face f run from a to b (in its current winding)?
   std::vector<char> flip(static_cast<std::size_t>(F), 0);
   auto runs = [&](int f, int a, int b) {
@@ -55,7 +42,7 @@ OrientStats orient_outward(Mesh& mesh) {
       members.back().push_back(f);
       for (int k = 0; k < 3; ++k) {
         const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-        const EdgeFaces& e = edges[key(a, b)];
+        const EdgeFaces& e = edges.at(edge_key(a, b));
         if (e.count != 2) continue;  // a boundary or non-manifold edge joins nothing
         const int g = e.face[0] == f ? e.face[1] : e.face[0];
         if (g == f) continue;

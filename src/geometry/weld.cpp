@@ -1,9 +1,9 @@
 #include "reodesic/geometry/weld.h"
 
-#include <algorithm>
 #include <array>
 #include <map>
-#include <utility>
+
+#include "reodesic/geometry/edge_faces.h"
 
 namespace reodesic {
 
@@ -14,15 +14,9 @@ WeldedMesh weld_coincident(const Mesh& mesh) {
   // inside a closed surface (a remesher's double fan) or an unused one is not, and joining it would
   // make edges with four faces and change the Euler characteristic, which the matcher reads as
   // topological noise (FAUST remeshed: 6 of 10 pairs changed rules).
-  std::map<std::pair<int, int>, int> uses;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      ++uses[{std::min(a, b), std::max(a, b)}];
-    }
   std::vector<char> boundary(static_cast<std::size_t>(n), 0);
-  for (const auto& [edge, count] : uses)
-    if (count == 1) boundary[static_cast<std::size_t>(edge.first)] = boundary[static_cast<std::size_t>(edge.second)] = 1;
+  for (const auto& [key, e] : edge_faces(mesh))
+    if (e.count == 1) boundary[key >> 32] = boundary[key & 0xffffffffu] = 1;
   out.to_welded.resize(static_cast<std::size_t>(n));
   std::map<std::array<double, 3>, int> first;  // boundary position -> welded index (ordered: deterministic)
   for (int v = 0; v < n; ++v) {
