@@ -75,8 +75,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.target_vertices = target.num_vertices();
 
   // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
-  const int chi_s = mesh_info(source).euler_characteristic, chi_t = mesh_info(target).euler_characteristic;
+  const MeshInfo info_s = mesh_info(source), info_t = mesh_info(target);
+  const int chi_s = info_s.euler_characteristic, chi_t = info_t.euler_characteristic;
+  // A handle (tunnel, glue) changes the Euler characteristic: the extremities' rule and the spares
+  // follow it. A hole more or less (TOPKIDS kid10: two boundary loops against kid00's three, the same
+  // Euler characteristic) breaks the premise of Eq. (11) as well: geodesics detour round it.
   const bool topology_differs = chi_s != chi_t;
+  const bool homeomorphic = !topology_differs && info_s.boundary_loops == info_t.boundary_loops;
   o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
   const long per_sample = std::min(source.num_vertices(), target.num_vertices()) / std::max(1, o.shape.num_samples);
   const bool fine = o.snap_vertices_per_sample > 0 && per_sample >= o.snap_vertices_per_sample;
@@ -89,7 +94,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                            : choice == ExtremityChoice::Snapped ? ExtremityRule::FarthestSnapped
                                                                 : ExtremityRule::Farthest;
   r.extremity_rule = o.shape.extremity_rule;
-  if (topology_differs && !o.ratio_filter_under_noise) {
+  if (!homeomorphic && !o.ratio_filter_under_noise) {
     o.sparse.filter.reodesic_filter = false;
     o.dense.filter.reodesic_filter = false;
   }

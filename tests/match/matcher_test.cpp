@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
+#include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
@@ -417,6 +418,27 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   const MatchResult clean = match(p.bent, p.bent, {});
   EXPECT_EQ(clean.extremity_rule, ExtremityRule::Farthest);
   EXPECT_TRUE(clean.ratio_filter);
+}
+
+// Two holes cut into the bent figure (the faces round two vertices removed) keep the tunnel figure's
+// Euler characteristic (0) with two boundary loops against none: not the same surface, so no ratio
+// filter (Eq. 11), but the paper's extremities, which follow the Euler characteristic. TOPKIDS kid10
+// is such a pair (two boundary loops against kid00's three): 58.7 with the filter, 5.6 without.
+TEST(Matcher, ADifferentNumberOfHolesSwitchesOffTheRatioFilterOnly) {
+  const TunnelPair p = tunnel_figure_pair();
+  Mesh holed = p.bent;
+  const int a = 0, b = holed.num_vertices() / 2;
+  std::vector<Eigen::Vector3i> kept;
+  for (Eigen::Index f = 0; f < holed.F.rows(); ++f)
+    if ((holed.F.row(f).array() != a).all() && (holed.F.row(f).array() != b).all()) kept.push_back(holed.F.row(f));
+  holed.F.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t f = 0; f < kept.size(); ++f) holed.F.row(static_cast<Eigen::Index>(f)) = kept[f];
+  ASSERT_EQ(mesh_info(holed).euler_characteristic, mesh_info(p.tunnel).euler_characteristic);
+  ASSERT_EQ(mesh_info(holed).boundary_loops, 2);
+  const MatchResult r = match(p.tunnel, holed, {});
+  EXPECT_FALSE(r.ratio_filter);
+  EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
+  EXPECT_TRUE(match(holed, holed, {}).ratio_filter);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,

@@ -254,9 +254,12 @@ TEST(DemoCommand, WritesTheFigureDataSet) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("reodesic_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
+  const fs::path out = fs::temp_directory_path() / ("reodesic_demo_out_" + std::to_string(::getpid()));
   const std::string cmd = std::string(REODESIC_CLI) + " demo --resolution 1 --write " + dir.string() + " > " +
-                          (fs::temp_directory_path() / ("reodesic_demo_out_" + std::to_string(::getpid()))).string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+                          out.string();
+  const int status = std::system(cmd.c_str());
+  fs::remove(out);
+  ASSERT_EQ(status, 0);
   const Mesh rest = read_mesh(dir / "meshes" / "figure_pose0.off");
   const Mesh bent = read_mesh(dir / "meshes" / "figure_pose1.off");
   const Mesh tunnel = read_mesh(dir / "meshes" / "figure_tunnel.off");

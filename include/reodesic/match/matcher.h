@@ -71,8 +71,10 @@ struct MatchOptions {
   // high resolution 84.6 (AGD maxima) -> 28.5; TOSCA michael 16.7 -> 16.3. Below it snapping is a
   // lottery of flips (FAUST 8.1 -> 11.7, TOSCA 9.6 -> 14.3; NOTES.md section 27).
   int snap_vertices_per_sample = 900;
-  // The ratio filter of Eq. (11) in both stages when the Euler characteristics differ (false: off
-  // there, on for every other pair). Off under noise, measured at c16bdd7 (NOTES.md section 25):
+  // The ratio filter of Eq. (11) in both stages when the Euler characteristics or the numbers of
+  // boundary loops differ (false: off there, on for every other pair). A hole more or less detours
+  // geodesics as a tunnel shortens them: TOPKIDS kid10 (two boundary loops, kid00 three, the same
+  // Euler characteristic) 58.7 -> 5.6, TOPKIDS 30.1 -> 26.6 (NOTES.md section 29). Off under noise, measured at c16bdd7 (NOTES.md section 25):
   // SCAPE with 3 tunnels 24.9 -> 21.9 (unmatched 29.8 -> 10.0 %), TOPKIDS 30.5 -> 30.1 (18.5 ->
   // 13.6 %), shortcut 2.5 -> 2.6 (17.4 -> 4.2 %), the demo's tunnel figure 6.9 -> 3.6 (47 -> 0.4 %).
   // The dense stage's filter bounds plain geodesic distances to the triplet, which a tunnel shortens
