@@ -2,9 +2,11 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,6 +31,10 @@ namespace {
 struct Pair {
   std::string source, target, truth;
 };
+
+// The match options of one pair: those after `--`, then those of every --pair-options rule whose
+// pattern the pair's source path matches (e.g. the paper's M = 7 for TOSCA's animals).
+using PairOptions = std::function<MatchOptions(const Pair&)>;
 
 // pairs.tsv: header "source target truth", one pair a row, paths relative to the set's folder.
 std::vector<Pair> read_pairs(const std::filesystem::path& file) {
@@ -92,7 +98,7 @@ double mean_of(const std::vector<double>& v) {
 constexpr double kFarOff = 0.15;  // mean error / sqrt(target area) beyond which a map counts as far off
 
 // Matches and evaluates every pair; prints a row per pair when `rows` is set.
-SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const MatchOptions& options,
+SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const PairOptions& options_for,
                    const std::optional<PerturbOptions>& noise, bool rows, bool isometry = false,
                    const std::vector<int>* symmetry = nullptr) {
   if (rows)
@@ -119,7 +125,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
         source = std::move(noisy.mesh);
       }
       const auto start = std::chrono::steady_clock::now();
-      MatchOptions named = options;
+      MatchOptions named = options_for(p);
       named.source_name = (dir / p.source).string();
       named.target_name = (dir / p.target).string();
       const MatchResult r = match(source, target, named);
@@ -145,8 +151,8 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       std::string iso_text, iso_csv = ",,,";
       if (isometry) {
         TruthIsometryOptions io;
-        io.shape = options.shape;
-        io.polish = options.polish;
+        io.shape = named.shape;
+        io.polish = named.polish;
         try {
           const TruthIsometry ti = truth_isometry(source, target, r.map, truth, io);
           // Far off: a mean error beyond 0.15 sqrt(area), well past where a right but imprecise map lies.
@@ -223,6 +229,54 @@ void parse_match_words(const std::vector<std::string>& extra, MatchOptions& opti
   }
 }
 
+// One --pair-options rule: "PATTERN=OPTIONS", the pattern an ECMAScript regular expression searched
+// in the source's path as pairs.tsv lists it, the options words as after `--`.
+struct PairRule {
+  std::regex pattern;
+  std::vector<std::string> words;
+};
+
+PairRule parse_pair_rule(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InvalidInputError("bench: --pair-options '" + text + "': expected PATTERN=OPTIONS");
+  PairRule rule;
+  try {
+    rule.pattern = std::regex(text.substr(0, eq));
+  } catch (const std::regex_error& e) {
+    throw InvalidInputError("bench: --pair-options '" + text + "': bad pattern (" + e.what() + ")");
+  }
+  std::istringstream words(text.substr(eq + 1));
+  for (std::string w; words >> w;) rule.words.push_back(w);
+  MatchOptions check;
+  MatchFlags check_flags;
+  try {
+    parse_match_words(rule.words, check, check_flags);
+  } catch (const InvalidInputError& e) {
+    std::string why = e.what();
+    if (const auto at = why.find("after --: "); at != std::string::npos) why = why.substr(at + 10);
+    throw InvalidInputError("bench: --pair-options '" + text + "': bad match option: " + why);
+  }
+  return rule;
+}
+
+// The options of a pair: `base` words, the words of each rule the source matches, then `last`.
+PairOptions pair_options(const std::vector<std::string>& base, const std::vector<PairRule>& rules,
+                         const std::vector<std::string>& last, bool complete) {
+  return [=](const Pair& p) {
+    std::vector<std::string> words = base;
+    for (const PairRule& rule : rules)
+      if (std::regex_search(p.source, rule.pattern)) words.insert(words.end(), rule.words.begin(), rule.words.end());
+    words.insert(words.end(), last.begin(), last.end());
+    MatchOptions o;
+    MatchFlags f;
+    parse_match_words(words, o, f);
+    f.complete = f.complete || complete;
+    apply_flags(o, f);
+    return o;
+  };
+}
+
 // The paper's Table 2 (and this project's own departures from the paper), one configuration a row.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_configurations() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> configs{
@@ -266,7 +320,7 @@ void write_curves(const std::string& prefix, const std::string& title, const std
 void register_bench(CLI::App& app) {
   struct Args {
     std::string set, out, perturb, curves, symmetry;
-    std::vector<std::string> extra;
+    std::vector<std::string> extra, pair_options;
     int limit = 0;
     bool complete = false, ablation = false, isometry = false;
   };
@@ -286,6 +340,10 @@ void register_bench(CLI::App& app) {
   sub->add_option("--symmetry", args->symmetry,
                   "the targets' mirror symmetry (from `reodesic symmetry`, on vertex ids all targets share): also "
                   "D_grd against the mirrored truth, the flipped pairs and the mean with flips accepted");
+  sub->add_option("--pair-options", args->pair_options,
+                  "PATTERN=OPTIONS: match options for the pairs whose source path (as in pairs.tsv) matches the "
+                  "regular expression, after those of --; repeatable. The paper's TOSCA protocol (M = 7 for its "
+                  "animal classes): --pair-options 'cat|centaur|dog|horse|wolf=-M 7'");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
     MatchOptions options;
@@ -294,6 +352,8 @@ void register_bench(CLI::App& app) {
     flags.complete = flags.complete || args->complete;
     apply_flags(options, flags);
     ThreadLimit limit(flags.threads);
+    std::vector<PairRule> rules;
+    for (const std::string& text : args->pair_options) rules.push_back(parse_pair_rule(text));
     const std::optional<PerturbOptions> noise =
         args->perturb.empty() ? std::nullopt : std::optional(parse_perturb_spec(args->perturb));
 
@@ -306,7 +366,8 @@ void register_bench(CLI::App& app) {
     if (!args->symmetry.empty()) symmetry = read_map(args->symmetry);
     const std::vector<int>* sym = symmetry ? &*symmetry : nullptr;
     if (!args->ablation) {
-      const SetSummary summary = run_set(dir, pairs, options, noise, true, args->isometry, sym);
+      const SetSummary summary =
+          run_set(dir, pairs, pair_options(args->extra, rules, {}, args->complete), noise, true, args->isometry, sym);
       if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << summary.csv; });
       if (!args->curves.empty())
         write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : ""), summary.thresholds,
@@ -321,14 +382,8 @@ void register_bench(CLI::App& app) {
     std::vector<CurveSeries> series;
     std::vector<double> thresholds;
     for (const auto& [name, words] : ablation_configurations()) {
-      MatchOptions o;
-      MatchFlags f;
-      std::vector<std::string> all = args->extra;
-      all.insert(all.end(), words.begin(), words.end());
-      parse_match_words(all, o, f);
-      f.complete = f.complete || args->complete;
-      apply_flags(o, f);
-      const SetSummary summary = run_set(dir, pairs, o, noise, false, false, sym);
+      const SetSummary summary =
+          run_set(dir, pairs, pair_options(args->extra, rules, words, args->complete), noise, false, false, sym);
       const std::string flips = summary.flipped_share < 0 ? std::string()
                                                           : fmt::format(" {:>7.0f}% {:>9.3f}", 100 * summary.flipped_share,
                                                                         summary.mean_flips_accepted);

@@ -23,6 +23,12 @@ for s in "${sets[@]}"; do
   # shellcheck disable=SC2046
   build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" $(symmetry_of "$s") | tee "$out/$s.txt"
 done
+# TOSCA as the paper's Table 1 runs it: M = 7 for the classes it calls TOSCA7 (the animals), 5 for the
+# humans (TOSCA5).
+case " ${sets[*]} " in *" tosca "*)
+  echo "== tosca, the paper's protocol (M = 7 for the animals)"
+  build/reodesic bench "$data/tosca" --pair-options 'cat|centaur|dog|horse|wolf=-M 7' --out "$out/tosca-paper.csv" --curves "$out/tosca-paper-curve" | tee "$out/tosca-paper.txt"
+esac
 # Site rules loosened so that every SCAPE source gets three tunnels (the defaults give 6 of 12).
 scapet="tunnels=3,seed=1,gap=40,ratio=2.5"
 echo "== scape with tunnels ($scapet)"

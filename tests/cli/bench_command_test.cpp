@@ -1,0 +1,73 @@
+// `reodesic bench` on the demo's figure set (written by `reodesic demo --write`): per-pair options.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(REODESIC_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// CSV rows by pair name (the first column).
+std::map<std::string, std::vector<std::string>> read_rows(const fs::path& csv) {
+  std::map<std::string, std::vector<std::string>> rows;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::istringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    if (!cells.empty()) rows[cells[0]] = cells;
+  }
+  return rows;
+}
+
+TEST(BenchCommand, PairOptionsApplyToTheMatchingSourcesOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("reodesic_bench_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path set = dir / "set", log = dir / "log.txt";
+  ASSERT_EQ(run("demo --resolution 1 --write '" + set.string() + "'", log), 0);
+  ASSERT_EQ(run("bench '" + set.string() + "' --out '" + (dir / "plain.csv").string() + "'", log), 0);
+  ASSERT_EQ(run("bench '" + set.string() + "' --out '" + (dir / "rule.csv").string() + "' --pair-options 'tunnel=-N 20'",
+                log),
+            0);
+  const auto plain = read_rows(dir / "plain.csv"), rule = read_rows(dir / "rule.csv");
+  const std::string clean = "figure_pose0 -> figure_pose1", tunnel = "figure_tunnel -> figure_pose1";
+  ASSERT_TRUE(plain.count(clean) && plain.count(tunnel) && rule.count(clean) && rule.count(tunnel));
+  constexpr std::size_t kD = 3, kSparse = 7;  // d_grd, sparse_matches
+  // The clean pair's source does not match: the same map, the same figures.
+  EXPECT_EQ(rule.at(clean)[kD], plain.at(clean)[kD]);
+  EXPECT_EQ(rule.at(clean)[kSparse], plain.at(clean)[kSparse]);
+  // The tunnel pair ran with 20 samples: no more than 20 sparse matches (31 with 50).
+  EXPECT_LE(std::stoi(rule.at(tunnel)[kSparse]), 20);
+  EXPECT_GT(std::stoi(plain.at(tunnel)[kSparse]), 20);
+  // A bad rule is a usage error before any pair runs, and writes no CSV.
+  for (const std::string bad : {"tunnel", "tunnel(=-N 20", "tunnel=-N 1", "tunnel=--no-such-option"}) {
+    EXPECT_EQ(run("bench '" + set.string() + "' --out '" + (dir / "bad.csv").string() + "' --pair-options '" + bad + "'", log),
+              3)
+        << bad;
+    EXPECT_FALSE(fs::exists(dir / "bad.csv")) << bad;
+    std::ifstream in(log);
+    std::string first;
+    std::getline(in, first);
+    EXPECT_NE(first.find("--pair-options"), std::string::npos) << first;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
