@@ -195,7 +195,14 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   t0 = Clock::now();
   std::vector<std::size_t> finalists;
   std::vector<char> init_taken(initial.size(), 0);
-  for (std::size_t j : order) {
+  // Mirror images are screened out first (finalist_min_orientation) and fill the places left after.
+  const bool screen_mirrors = o.orientation_check && o.finalist_min_orientation > 0;
+  std::vector<std::size_t> screened_order, mirrored;
+  for (std::size_t j : order)
+    (screen_mirrors && orientation_agreement(*S, *T, results[j].map) < o.finalist_min_orientation ? mirrored : screened_order)
+        .push_back(j);
+  screened_order.insert(screened_order.end(), mirrored.begin(), mirrored.end());
+  for (std::size_t j : screened_order) {
     if (static_cast<int>(finalists.size()) >= std::max(1, o.select_refined)) break;
     bool repeat = false;  // identical maps from different initialisations are refined once
     for (std::size_t f : finalists) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;

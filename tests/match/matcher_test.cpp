@@ -257,6 +257,21 @@ TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   EXPECT_EQ(e.unmatched_share, before.unmatched_share);
 }
 
+// TOSCA horse0 -> horse5 with M = 7 (the paper's choice for TOSCA's animals): its 50 best sparse maps
+// by D_iso are mirror images (orientation agreement 0.09-0.22), and before the finalist screen all six
+// finalists were; the twin of one of them won, 16.1. Screened, the finalists are right maps: 2.6.
+TEST(Matcher, RealHorseWithSevenExtremitiesNeedsTheFinalistScreen) {
+  const auto p = real_pair("tosca", "horse0", "horse5", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
+  MatchOptions o;
+  o.brute.num_extremities = 7;
+  const MatchResult r = match(p->source, p->target, o);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.d_grd, 4.0);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_GT(r.orientation, 0.85);
+}
+
 }  // namespace
 }  // namespace reodesic
 

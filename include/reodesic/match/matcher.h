@@ -90,6 +90,13 @@ struct MatchOptions {
   int select_refined = 6;
   // Finalists from different initialisations (the best sparse map of each), not the best maps overall.
   bool diverse_finalists = false;
+  // Sparse maps whose orientation agreement (correspondence.h) is below this are finalists only when
+  // too few others are left (0: no screen; not in the paper). A mirror image's sparse map reverses
+  // most sample triangles; a right one keeps them less cleanly than its dense map does (0.26-0.65 on
+  // humans, whose hands and feet confuse the winding; 0.65-0.90 on the TOSCA horse). The horse with
+  // M = 7: its 50 best sparse maps by D_iso are mirror images (orientation 0.09-0.22) and all six
+  // finalists were, against 0.80-0.90 for the right ones (NOTES.md section 29).
+  double finalist_min_orientation = 0.3;
   // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
   // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
   bool select_by_geodesic_distortion = true;
