@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -95,12 +96,42 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
+// The targets' mirror symmetries for --symmetry: one file for every target (vertex ids shared, as in
+// SCAPE, FAUST and TOPKIDS), or "each": every target's own reflective symmetry (reflection.h), found
+// once per target file (SHREC'19's targets have their own connectivity).
+class TargetSymmetry {
+ public:
+  explicit TargetSymmetry(const std::string& option) {
+    if (option == "each") each_ = true;
+    else if (!option.empty()) shared_ = read_map(option);
+  }
+  bool enabled() const { return each_ || shared_.has_value(); }
+  const std::vector<int>& of(const std::filesystem::path& path, const Mesh& target) {
+    const std::vector<int>& sym = each_ ? own(path, target) : *shared_;
+    if (static_cast<int>(sym.size()) != target.num_vertices())
+      throw InvalidInputError(fmt::format("--symmetry has {} vertices, the target {} has {}", sym.size(), path.string(),
+                                          target.num_vertices()));
+    return sym;
+  }
+
+ private:
+  const std::vector<int>& own(const std::filesystem::path& path, const Mesh& target) {
+    auto it = cache_.find(path.string());
+    if (it == cache_.end()) it = cache_.emplace(path.string(), reflective_symmetry(target).map).first;
+    return it->second;
+  }
+  bool each_ = false;
+  std::optional<std::vector<int>> shared_;
+  std::map<std::string, std::vector<int>> cache_;
+};
+
 constexpr double kFarOff = 0.15;  // mean error / sqrt(target area) beyond which a map counts as far off
 
 // Matches and evaluates every pair; prints a row per pair when `rows` is set.
 SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pairs, const PairOptions& options_for,
                    const std::optional<PerturbOptions>& noise, bool rows, bool isometry = false,
-                   const std::vector<int>* symmetry = nullptr) {
+                   TargetSymmetry* symmetry = nullptr) {
+  if (symmetry && !symmetry->enabled()) symmetry = nullptr;
   if (rows)
     fmt::print("{:<44} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8}{}{}\n", "pair", "V_src", "V_tgt", "D_grd", "unmatched",
                "sparse", "refined", "seconds", symmetry ? "   mirror" : "", isometry ? "  truth    map" : "");
@@ -136,10 +167,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       // Against the truth mirrored on the target: a flipped map is nearer to it than to the truth.
       std::string mirror_text, mirror_csv = ",";
       if (symmetry) {
-        if (static_cast<int>(symmetry->size()) != target.num_vertices())
-          throw InvalidInputError(fmt::format("--symmetry has {} vertices, the target {} has {}", symmetry->size(),
-                                              (dir / p.target).string(), target.num_vertices()));
-        const EvalResult m = evaluate_map(target, r.map, mirrored_truth(truth, *symmetry));
+        const EvalResult m = evaluate_map(target, r.map, mirrored_truth(truth, symmetry->of(dir / p.target, target)));
         const bool flip = m.d_grd < e.d_grd;
         flipped.push_back(flip ? 1.0 : 0.0);
         accepted.push_back(std::min(m.d_grd, e.d_grd));
@@ -338,8 +366,9 @@ void register_bench(CLI::App& app) {
                 "also polish the samples from their true images and from the map's, and print both distortions (in "
                 "mean edge lengths): where the map's is lower, the pair favours the wrong map over the truth");
   sub->add_option("--symmetry", args->symmetry,
-                  "the targets' mirror symmetry (from `reodesic symmetry`, on vertex ids all targets share): also "
-                  "D_grd against the mirrored truth, the flipped pairs and the mean with flips accepted");
+                  "the targets' mirror symmetry (from `reodesic symmetry`, on vertex ids all targets share), or "
+                  "'each' for every target's own (found by `reodesic symmetry`'s method per target): also D_grd "
+                  "against the mirrored truth, the flipped pairs and the mean with flips accepted");
   sub->add_option("--pair-options", args->pair_options,
                   "PATTERN=OPTIONS: match options for the pairs whose source path (as in pairs.tsv) matches the "
                   "regular expression, after those of --; repeatable. The paper's TOSCA protocol (M = 7 for its "
@@ -362,9 +391,8 @@ void register_bench(CLI::App& app) {
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
-    std::optional<std::vector<int>> symmetry;
-    if (!args->symmetry.empty()) symmetry = read_map(args->symmetry);
-    const std::vector<int>* sym = symmetry ? &*symmetry : nullptr;
+    TargetSymmetry symmetry(args->symmetry);
+    TargetSymmetry* sym = symmetry.enabled() ? &symmetry : nullptr;
     if (!args->ablation) {
       const SetSummary summary =
           run_set(dir, pairs, pair_options(args->extra, rules, {}, args->complete), noise, true, args->isometry, sym);

@@ -16,7 +16,8 @@ mkdir -p "$out"
 build/reodesic symmetry "$data"/scape/meshes/*.off -o "$out/scape.sym" | tail -n 1
 build/reodesic symmetry "$data"/faust/meshes/*.ply -o "$out/faust.sym" | tail -n 1
 build/reodesic symmetry "$data/topkids/meshes/kid00.off" -o "$out/topkids.sym"
-symmetry_of() { [ -f "$out/$1.sym" ] && echo "--symmetry $out/$1.sym" || true; }
+# SHREC'19's targets have their own connectivity: each one's own symmetry.
+symmetry_of() { [ -f "$out/$1.sym" ] && echo "--symmetry $out/$1.sym" || { [ "$1" = shrec19 ] && echo "--symmetry each"; } || true; }
 for s in "${sets[@]}"; do
   [ "$s" = ablation ] && continue
   echo "== $s"

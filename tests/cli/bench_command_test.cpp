@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -67,6 +68,28 @@ TEST(BenchCommand, PairOptionsApplyToTheMatchingSourcesOnly) {
     std::getline(in, first);
     EXPECT_NE(first.find("--pair-options"), std::string::npos) << first;
   }
+  fs::remove_all(dir);
+}
+
+// --symmetry each: every target's own mirror symmetry. The demo's figure is left-right symmetric, so
+// its right map is far from the mirrored truth and is not counted as flipped.
+TEST(BenchCommand, EachTargetsOwnSymmetry) {
+  const fs::path dir = fs::temp_directory_path() / ("reodesic_bench_sym_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path set = dir / "set", log = dir / "log.txt", csv = dir / "sym.csv";
+  ASSERT_EQ(run("demo --resolution 1 --write '" + set.string() + "'", log), 0);
+  ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --symmetry each --out '" + csv.string() + "'", log), 0);
+  const auto rows = read_rows(csv);
+  const auto& row = rows.at("figure_pose0 -> figure_pose1");
+  constexpr std::size_t kD = 3, kMirror = 21, kFlipped = 22;  // d_grd, d_grd_mirrored, flipped
+  ASSERT_GT(row.size(), kFlipped);
+  EXPECT_LT(std::stod(row[kD]), 2.0);
+  EXPECT_GT(std::stod(row[kMirror]), 10 * std::stod(row[kD]));
+  EXPECT_EQ(row[kFlipped], "0");
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("flipped (nearer the mirrored truth, F): 0 of 1 pairs"), std::string::npos) << text;
   fs::remove_all(dir);
 }
 
