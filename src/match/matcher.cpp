@@ -153,7 +153,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {}{} ({:.3f} s)",
                   r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
                   extremity_rule_name(r.extremity_rule),
-                  r.ratio_filter ? "" : ", no ratio filter (the Euler characteristics differ)", r.times.brute));
+                  r.ratio_filter ? ""
+                  : topology_differs ? ", no ratio filter (the Euler characteristics differ)"
+                                     : ", no ratio filter (the numbers of boundary loops differ)", r.times.brute));
 
   // Stage 3: sparse maps from every triplet of every initialisation (Section 4.6), ranked by D_iso.
   t0 = Clock::now();

@@ -74,8 +74,8 @@ struct MatchOptions {
   // The ratio filter of Eq. (11) in both stages when the Euler characteristics or the numbers of
   // boundary loops differ (false: off there, on for every other pair). A hole more or less detours
   // geodesics as a tunnel shortens them: TOPKIDS kid10 (two boundary loops, kid00 three, the same
-  // Euler characteristic) 58.7 -> 5.6, TOPKIDS 30.1 -> 26.6 (NOTES.md section 29). Off under noise, measured at c16bdd7 (NOTES.md section 25):
-  // SCAPE with 3 tunnels 24.9 -> 21.9 (unmatched 29.8 -> 10.0 %), TOPKIDS 30.5 -> 30.1 (18.5 ->
+  // Euler characteristic) 58.7 -> 5.6, TOPKIDS 30.1 -> 26.6 (NOTES.md section 29). Off under
+  // noise, measured at c16bdd7 (NOTES.md section 25): SCAPE with 3 tunnels 24.9 -> 21.9 (unmatched 29.8 -> 10.0 %), TOPKIDS 30.5 -> 30.1 (18.5 ->
   // 13.6 %), shortcut 2.5 -> 2.6 (17.4 -> 4.2 %), the demo's tunnel figure 6.9 -> 3.6 (47 -> 0.4 %).
   // The dense stage's filter bounds plain geodesic distances to the triplet, which a tunnel shortens
   // on one shape only; switching off the dense one alone gives 30.3 on SCAPE with tunnels.
