@@ -43,6 +43,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--reflected-twins", o.reflected_twins, "with --select-polished: also rebuild each finalist from its triplet on the trusted side (chirality)")->capture_default_str();
   app.add_option("--twin-chirality", o.twin_chirality_min, "chirality magnitude a seed of a reflected twin needs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--orientation-threshold-under-noise", o.orientation_threshold_under_noise, "the same where the Euler characteristics or the boundary loops differ")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");

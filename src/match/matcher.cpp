@@ -98,6 +98,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     o.sparse.filter.reodesic_filter = false;
     o.dense.filter.reodesic_filter = false;
   }
+  if (!homeomorphic) o.orientation_threshold = o.orientation_threshold_under_noise;
+  r.orientation_threshold = o.orientation_threshold;
   r.ratio_filter = o.sparse.filter.reodesic_filter;
   std::unique_ptr<ShapeData> S, T;
   // A shape the method cannot serve (fewer vertices than samples, no area) is named in the error.
@@ -522,6 +524,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"refinement", o.refine.enabled},
       {"refine_rounds", o.refine.rounds},
       {"flip_alleviation", o.symmetry.enabled},
+      {"orientation_threshold", r.orientation_threshold},
       {"consistency_filter", o.dense.consistency_filter},
       {"zeta_fraction", o.dense.zeta_fraction},
       {"complete", o.dense.complete},

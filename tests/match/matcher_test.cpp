@@ -257,6 +257,20 @@ TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   EXPECT_EQ(e.unmatched_share, before.unmatched_share);
 }
 
+// SHREC'19 shape1 -> shape44 (4,706 and 6,890 vertices, each its own connectivity): the finalists with
+// the right triplet keep the orientation at only 0.29-0.60 (the truth 0.96), so at the flip check's
+// old threshold, 0.7, a composition of flips won (44.2); at 0.5 the right map does (6.1).
+TEST(Matcher, RealShrecPairNeedsTheFlipCheckAtChanceLevel) {
+  const auto p = real_pair("shrec19", "shape1", "shape44", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/shrec19";
+  const MatchResult r = match(p->source, p->target, {});
+  EXPECT_EQ(r.orientation_threshold, 0.5);
+  EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 8.0);
+  MatchOptions strict;
+  strict.orientation_threshold = 0.7;
+  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, strict).map, p->truth).d_grd, 30.0);
+}
+
 // TOSCA horse0 -> horse5 with M = 7 (the paper's choice for TOSCA's animals): its 50 best sparse maps
 // by D_iso are mirror images (orientation agreement 0.09-0.22), and before the finalist screen all six
 // finalists were; the twin of one of them won, 16.1. Screened, the finalists are right maps: 2.6.
@@ -437,9 +451,10 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
 
 // Two holes cut into the bent figure (the faces round two vertices removed) keep the tunnel figure's
 // Euler characteristic (0) with two boundary loops against none: not the same surface, so no ratio
-// filter (Eq. 11), but the paper's extremities, which follow the Euler characteristic. TOPKIDS kid10
+// filter (Eq. 11) and the flip check's threshold under noise, but the paper's extremities, which
+// follow the Euler characteristic. TOPKIDS kid10
 // is such a pair (two boundary loops against kid00's three): 58.7 with the filter, 5.6 without.
-TEST(Matcher, ADifferentNumberOfHolesSwitchesOffTheRatioFilterOnly) {
+TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   const TunnelPair p = tunnel_figure_pair();
   Mesh holed = p.bent;
   const int a = 0, b = holed.num_vertices() / 2;
@@ -453,7 +468,10 @@ TEST(Matcher, ADifferentNumberOfHolesSwitchesOffTheRatioFilterOnly) {
   const MatchResult r = match(p.tunnel, holed, {});
   EXPECT_FALSE(r.ratio_filter);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
-  EXPECT_TRUE(match(holed, holed, {}).ratio_filter);
+  EXPECT_EQ(r.orientation_threshold, MatchOptions{}.orientation_threshold_under_noise);
+  const MatchResult clean = match(holed, holed, {});
+  EXPECT_TRUE(clean.ratio_filter);
+  EXPECT_EQ(clean.orientation_threshold, MatchOptions{}.orientation_threshold);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,

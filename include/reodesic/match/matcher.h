@@ -108,7 +108,15 @@ struct MatchOptions {
   // taken to the dense map, and the share of sample triangles whose winding must agree to accept one.
   bool orientation_check = true;
   int orientation_tries = 6;
-  double orientation_threshold = 0.7;
+  // 0.5, chance level, since session 8 (0.7 before): with the polished selection the threshold only
+  // keeps mirror images (dense agreement 0.1-0.3) out, and right maps of coarse or far-from-isometric
+  // pairs keep 0.55-0.65 (SHREC'19 shape1 -> shape44: 0.62, the truth 0.96). Mean D_grd at 0.7 / 0.6 /
+  // 0.55 / 0.5: SHREC'19 20.2 / 17.1 / 13.7 / 13.7, SCAPE 18.9 / 18.9 / 18.5 / 18.3, TOSCA 9.5 / 7.7 /
+  // 7.7 / 7.7, FAUST 8.16 at all four. Under topological noise the lower threshold loses: TOPKIDS 26.6
+  // / 27.1 / 27.4 / 27.4, SCAPE with 3 tunnels 21.9 -> 24.3 at 0.5 (NOTES.md section 29), so pairs
+  // that are not homeomorphic (see ratio_filter_under_noise) keep 0.7.
+  double orientation_threshold = 0.5;
+  double orientation_threshold_under_noise = 0.7;
   // With polishing: every finalist tried is polished, and so is its reflected twin, and the lowest
   // polished distortion among those that keep the orientation wins (matcher stage 5; not in the
   // paper). Off: the first finalist whose dense map keeps the orientation wins, as in NOTES.md 5.
@@ -134,6 +142,7 @@ struct MatchResult {
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
+  double orientation_threshold = 0.5;   // the flip check's threshold as used for this pair
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int winner_candidate = -1;            // which initialisation produced the sparse map
   std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order
