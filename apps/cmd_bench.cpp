@@ -375,11 +375,11 @@ void register_bench(CLI::App& app) {
                   "animal classes): --pair-options 'cat|centaur|dog|horse|wolf=-M 7'");
   sub->footer("Example: reodesic bench ../shared/data/scape --out scape.csv -- -N 50 --no-flip");
   sub->callback([args] {
-    MatchOptions options;
+    // The words after `--` are checked once here, before any pair runs (and give --threads); each
+    // pair's options are built from them by pair_options().
+    MatchOptions checked;
     MatchFlags flags;
-    parse_match_words(args->extra, options, flags);
-    flags.complete = flags.complete || args->complete;
-    apply_flags(options, flags);
+    parse_match_words(args->extra, checked, flags);
     ThreadLimit limit(flags.threads);
     std::vector<PairRule> rules;
     for (const std::string& text : args->pair_options) rules.push_back(parse_pair_rule(text));
