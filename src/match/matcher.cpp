@@ -411,6 +411,16 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     } else {
       r.polished = polish_samples(*S, *T, best_run.anchors, o.polish, &rows);
     }
+    // Stage 5c (not in the paper, polish.h): an isometry is injective. Where two samples far apart share
+    // an image and the HKS names the one that does not belong there, it is sent away and the samples
+    // are polished again (the TOSCA dog's hind paw on the tail tip).
+    r.folds = fold_count(*S, *T, r.polished.map, o.polish);
+    if (o.fold_guard && r.polished.sweeps > 0 && r.folds > 0) {
+      PolishOptions guarded = o.polish;
+      guarded.fold_guard = true;
+      r.polished = polish_samples(*S, *T, r.polished.map, guarded, &rows);
+      say(fmt::format("fold guard: {} fold pairs, {} after polishing again", r.folds, fold_count(*S, *T, r.polished.map, o.polish)));
+    }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     // The polishing is over: its row cache and every row but the winner's are freed before the full
     // dense map, which allocates its own tables.
@@ -525,6 +535,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"refine_rounds", o.refine.rounds},
       {"flip_alleviation", o.symmetry.enabled},
       {"orientation_threshold", r.orientation_threshold},
+      {"fold_guard", o.fold_guard},
       {"consistency_filter", o.dense.consistency_filter},
       {"zeta_fraction", o.dense.zeta_fraction},
       {"complete", o.dense.complete},
@@ -560,6 +571,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                    {"residual", r.polished.residual},
                    {"sweeps", r.polished.sweeps},
                    {"moved_last_sweep", r.polished.moved_last},
+                   {"folds_before_guard", r.folds},
                    {"geodesic_rows", r.polish_rows}};
   j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};

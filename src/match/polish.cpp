@@ -9,6 +9,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "reodesic/core/errors.h"
+
 namespace reodesic {
 
 PolishRowCache::PolishRowCache(const ShapeData& T, std::size_t capacity) : T_(T), capacity_(capacity) {
@@ -62,10 +64,38 @@ constexpr float kFar = 1.0f;  // an unreachable pair costs a unit-area length (l
 
 float gap(float s, float t) { return std::isfinite(t) ? std::abs(s - t) : kFar; }
 
+// The fold guard's rule for two images in one place whose sources are far apart: the sample whose
+// HKS (Section 4.8's f) disagrees clearly more with the place leaves it. Mirror partners (a left and a
+// right paw) have the same HKS; no local test tells which of them is wrong, and the guard leaves them.
+bool must_leave(double disagreement, double other_disagreement, const PolishOptions& o) {
+  return disagreement > o.fold_hks_ratio * other_disagreement && disagreement - other_disagreement > o.fold_hks_margin;
+}
+
+// Vertices the image of one sample may not take (the fold guard): within `radius` of the image of a
+// sample far from it in the source, where its HKS would disagree clearly more than that one's does.
+struct Exclusion {
+  struct Keeper {
+    const float* row;       // distances from the keeper's image
+    double disagreement;    // |f_S(keeper) - f_T(its image)|
+  };
+  std::vector<Keeper> keepers;
+  float radius = 0;
+  double f_source = 0;      // f_S of the sample being placed
+  const Eigen::VectorXd* f_target = nullptr;
+  const PolishOptions* options = nullptr;
+  bool excludes(int v) const {
+    for (const Keeper& k : keepers)
+      if (k.row[v] < radius && must_leave(std::abs(f_source - (*f_target)[v]), k.disagreement, *options)) return true;
+    return false;
+  }
+};
+
 // argmin over every target vertex of sum_k |want[k] - rows[k][v]|, with early exit per vertex.
-// `within`: if given, only the vertices v with within[v] <= radius are tried.
+// `within`: if given, only the vertices v with within[v] <= radius are tried; `exclusion`: vertices it
+// excludes are never chosen.
 int best_vertex(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
-                const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0) {
+                const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0,
+                const Exclusion* exclusion = nullptr) {
   int best = -1;
   float best_cost = std::numeric_limits<float>::infinity();
   const std::size_t K = want.size();
@@ -76,7 +106,7 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
       for (std::size_t k = 0; k < K && cost < best_cost; ++k) cost += (*weight)[k] * gap(want[k], rows[k][v]);
     else
       for (std::size_t k = 0; k < K && cost < best_cost; ++k) cost += gap(want[k], rows[k][v]);
-    if (cost < best_cost) {
+    if (cost < best_cost && !(exclusion && exclusion->excludes(v))) {
       best_cost = cost;
       best = v;
     }
@@ -86,9 +116,30 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
 
 }  // namespace
 
+int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options) {
+  if (S.hks.size() != S.num_vertices() || T.hks.size() != T.num_vertices())
+    throw Error("internal: fold_count needs both shapes' heat times set (ShapeData::set_heat_times)");
+  const double fs = options.fold_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
+  int folds = 0;
+  for (std::size_t i = 0; i < polished.size(); ++i) {
+    const VertexMatch& a = polished[i];
+    const double* row = T.row(a.target);
+    const double da = std::abs(S.hks[a.source] - T.hks[a.target]);
+    for (std::size_t j = i + 1; j < polished.size(); ++j) {
+      const VertexMatch& b = polished[j];
+      if (S.g(a.source, b.source) < fs || row[b.target] >= ft) continue;
+      const double db = std::abs(S.hks[b.source] - T.hks[b.target]);
+      folds += must_leave(da, db, options) || must_leave(db, da, options);
+    }
+  }
+  return folds;
+}
+
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
                             PolishRowCache* shared) {
   const int N = S.num_samples(), VT = T.num_vertices();
+  if (options.fold_guard && (S.hks.size() != S.num_vertices() || T.hks.size() != VT))
+    throw Error("internal: the fold guard needs both shapes' heat times set (ShapeData::set_heat_times)");
   PolishResult out;
   // g_S between samples.
   std::vector<float> gs(static_cast<std::size_t>(N) * N);
@@ -117,6 +168,8 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
   const float sigma = static_cast<float>(S.sampling_radius);
   auto weight_of = [&](float d) { return static_cast<float>(std::pow(sigma / (d + sigma), wpow)); };
   const float local_radius = static_cast<float>(options.local_radius * T.sampling_radius);
+  const float fold_source = static_cast<float>(options.fold_source_radii * S.sampling_radius);
+  const float fold_target = static_cast<float>(options.fold_target_radii * T.sampling_radius);
   std::optional<PolishRowCache> own;
   if (!shared) own.emplace(T);
   PolishRowCache& cache = shared ? *shared : *own;
@@ -134,9 +187,26 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     return total / std::max(1, N);
   };
 
+  auto disagreement = [&](int i, int image_i) { return std::abs(S.hks[S.sample_vertex(i)] - T.hks[image_i]); };
+  // With the guard, a configuration with a fold (one the rule decides) is never kept as the best while
+  // one without has been seen: the folded start usually has the lower objective (that is how it held).
+  auto folded = [&](const std::vector<int>& img) {
+    if (!options.fold_guard) return false;
+    for (int i = 0; i < N; ++i) {
+      const float* row = cache.row(img[static_cast<std::size_t>(i)]);
+      const double di = disagreement(i, img[static_cast<std::size_t>(i)]);
+      for (int j = i + 1; j < N; ++j) {
+        if (gs[static_cast<std::size_t>(i) * N + j] < fold_source || !(row[img[static_cast<std::size_t>(j)]] < fold_target)) continue;
+        const double dj = disagreement(j, img[static_cast<std::size_t>(j)]);
+        if (must_leave(di, dj, options) || must_leave(dj, di, options)) return true;
+      }
+    }
+    return false;
+  };
   cache.require(image);
   std::vector<double> residual;
   double current = distortion_of(image, residual);
+  bool best_folded = folded(image);
   std::vector<int> best_image = image;
   std::vector<double> best_residual = residual;
   double best = current;
@@ -148,16 +218,21 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     tbb::parallel_for(0, N, [&](int i) {
       std::vector<float> want, weight;
       std::vector<const float*> rows;
+      Exclusion exclusion{.keepers = {}, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
+                          .f_target = &T.hks, .options = &options};
       for (int j = 0; j < N; ++j)
         if (j != i) {
           want.push_back(gs[static_cast<std::size_t>(i) * N + j]);
           weight.push_back(weight_of(want.back()));
           rows.push_back(cache.row(image[static_cast<std::size_t>(j)]));
+          if (options.fold_guard && want.back() >= fold_source)
+            exclusion.keepers.push_back({rows.back(), disagreement(j, image[static_cast<std::size_t>(j)])});
         }
+      const Exclusion* ex = options.fold_guard ? &exclusion : nullptr;
       // The first sweep searches the whole target (an image may be far off); later ones the geodesic
       // ball of `local_radius` around the current image, which is where a converging image moves.
-      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight)
-                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius);
+      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex)
+                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex);
       next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
     });
     int moved = 0;
@@ -173,8 +248,11 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     image = std::move(next);
     cache.require(image);
     current = distortion_of(image, residual);
-    if (current < best) {  // Jacobi moves can overshoot together; keep the best configuration seen
+    const bool now_folded = folded(image);
+    // Jacobi moves can overshoot together; keep the best configuration seen (without a fold if any).
+    if ((current < best && (now_folded <= best_folded)) || (best_folded && !now_folded)) {
       best = current;
+      best_folded = now_folded;
       best_image = image;
       best_residual = residual;
     }

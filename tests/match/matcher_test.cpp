@@ -286,6 +286,25 @@ TEST(Matcher, RealHorseWithSevenExtremitiesNeedsTheFinalistScreen) {
   EXPECT_GT(r.orientation, 0.85);
 }
 
+// TOSCA dog0 -> dog1: the winner's polished samples fold twice (a hind paw on the tail tip, a hind-leg
+// sample on a tail sample; 127 and 81 edges off). The tail tips' HKS agree and the paw's does not, so
+// the guard sends the paw away; re-polished, no fold is left and fewer vertices stay unmatched
+// (26.6 -> 22.5 %, D_grd 6.02 -> 5.75).
+TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
+  const auto p = real_pair("tosca", "dog0", "dog1", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
+  MatchOptions off;
+  off.fold_guard = false;
+  const MatchResult a = match(p->source, p->target, off);
+  const MatchResult b = match(p->source, p->target, MatchOptions{});
+  EXPECT_GT(a.folds, 0);
+  EXPECT_EQ(a.folds, b.folds);  // the same selection: the guard acts on the winner only
+  const EvalResult ea = evaluate_map(p->target, a.map, p->truth), eb = evaluate_map(p->target, b.map, p->truth);
+  EXPECT_LT(eb.unmatched_share, ea.unmatched_share - 0.03);
+  EXPECT_LT(eb.d_grd, ea.d_grd);
+  EXPECT_LT(eb.d_grd, 6.5);
+}
+
 }  // namespace
 }  // namespace reodesic
 
@@ -429,8 +448,9 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   // The default when the Euler characteristics differ: extremities by AGD maxima and no ratio filter
   // (Eq. 11). The AGD maxima keep four of five extremities (the tunnelled left hand's tip is no longer
   // a maximum; its elbow is); with the ratio filter on, the right permutation (elbow onto hand) is not
-  // among the 12 best brute-force maps and D_grd is 6.9 with 47 % unmatched; without it 3.6 with
-  // 0.4 % (NOTES.md sections 23 and 25).
+  // among the 12 best brute-force maps and the winner's polished samples fold three times: D_grd 6.9
+  // with 47 % unmatched, 3.57 with 1.1 % once the fold guard undoes them; without the filter 3.6 with
+  // 0.3 % and no fold (NOTES.md sections 23, 25 and 30).
   const TunnelPair p = tunnel_figure_pair();
   const MatchResult r = match(p.tunnel, p.bent, {});
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
@@ -438,11 +458,18 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   const EvalResult e = evaluate_map(p.bent, r.map, p.truth);
   EXPECT_LT(e.d_grd, 4.5);
   EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_EQ(r.folds, 0);
   MatchOptions paper_filter;
   paper_filter.ratio_filter_under_noise = true;
+  paper_filter.fold_guard = false;
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
+  EXPECT_GT(f.folds, 0);
   EXPECT_GT(evaluate_map(p.bent, f.map, p.truth).unmatched_share, 0.2);
+  paper_filter.fold_guard = true;
+  const EvalResult g = evaluate_map(p.bent, match(p.tunnel, p.bent, paper_filter).map, p.truth);
+  EXPECT_LT(g.d_grd, 4.5);
+  EXPECT_LT(g.unmatched_share, 0.05);
   // Equal Euler characteristics: the paper's extremities and its filter.
   const MatchResult clean = match(p.bent, p.bent, {});
   EXPECT_EQ(clean.extremity_rule, ExtremityRule::Farthest);

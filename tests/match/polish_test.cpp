@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "reodesic/match/polish.h"
+#include "reodesic/spectral/spectrum.h"
 #include "test_shapes.h"
 
 namespace reodesic {
@@ -71,6 +72,40 @@ TEST(Polish, AWrongMapCannotBePolishedIntoAgreement) {
   const PolishResult bad = polish_samples(S, T, wrong, {});
   EXPECT_LT(good.distortion, 1e-6);
   EXPECT_GT(bad.distortion, 2 * T.mean_edge);
+}
+
+// The fold guard's count (polish.h): none at the truth; one when a sample's image is put on the
+// image of a spike tip far from it, whose HKS the tip's own agrees with and the sample's does not.
+TEST(Polish, FoldCountNamesAnImageOnAFarSamplesPlace) {
+  const Mesh m = test::spiky_sphere(4);
+  ShapeData S(m, {}), T(moved_copy(m), {});
+  const std::vector<double> times = default_heat_times(S.spectrum);
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  SparseMap truth;
+  for (int r = 0; r < S.num_samples(); ++r) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  PolishOptions o;
+  EXPECT_EQ(fold_count(S, T, truth, o), 0);
+  // The sample farthest from tip 0 whose HKS differs from the tip's by more than the rule's margin.
+  const int tip = S.sample_vertex(0);
+  int far = -1;
+  for (int r = 1; r < S.num_samples(); ++r) {
+    const int v = S.sample_vertex(r);
+    if (std::abs(S.hks[v] - S.hks[tip]) > 3 * o.fold_hks_margin && (far < 0 || S.g(tip, v) > S.g(tip, S.sample_vertex(far)))) far = r;
+  }
+  ASSERT_GE(far, 0);
+  ASSERT_GT(S.g(tip, S.sample_vertex(far)), o.fold_source_radii * S.sampling_radius);
+  SparseMap folded = truth;
+  folded[static_cast<std::size_t>(far)].target = tip;
+  EXPECT_EQ(fold_count(S, T, folded, o), 1);
+  // A guarded polish from the truth keeps it: the guard only acts where there is a fold.
+  o.fold_guard = true;
+  const PolishResult p = polish_samples(S, T, truth, o);
+  for (const VertexMatch& x : p.map) EXPECT_EQ(x.source, x.target);
+  // And from the folded start the image leaves the tip's place (the others outvote it too, so this
+  // only shows the guard does not hold it there).
+  const PolishResult q = polish_samples(S, T, folded, o);
+  EXPECT_EQ(fold_count(S, T, q.map, o), 0);
 }
 
 }  // namespace

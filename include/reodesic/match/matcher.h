@@ -127,6 +127,10 @@ struct MatchOptions {
   // (NOTES.md section 19).
   bool reflected_twins = true;
   double twin_chirality_min = 0.2;  // chirality magnitude a seed of a twin needs
+  // The winner's polished samples, where two images far apart in the source share a place on the
+  // target (a fold, polish.h), are polished once more with the fold guard before the dense map. Not
+  // in the paper; only the final map is affected, never the selection (NOTES.md section 30).
+  bool fold_guard = true;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
   // Names that errors about one shape start with (the command line passes the file names).
   std::string source_name = "source", target_name = "target";
@@ -153,6 +157,7 @@ struct MatchResult {
   SparseMap dense_triplet;              // the winner triplet as used by the dense filters (refined)
   SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept), or the polished samples
   PolishResult polished;                // the winner's polished samples (empty when polishing is off)
+  int folds = 0;                        // fold pairs among them before the fold guard (polish.h)
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;

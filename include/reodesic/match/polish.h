@@ -28,6 +28,19 @@ struct PolishOptions {
   // Sweeps after the first search the geodesic ball of this many target sampling radii around each
   // image (the first searches the whole target).
   double local_radius = 2.0;  // SCAPE 002->003: D_grd 7.32 at 1, 5.06 at 2 and with the whole target
+  // Fold guard: an isometry is injective, so two samples at least `fold_source_radii` source sampling
+  // radii apart cannot share an image (within `fold_target_radii` target sampling radii). The
+  // polishing's weights favour near samples, and a cluster of wrong images (a hind leg on the tail:
+  // TOSCA dog) then holds itself in place on top of right ones. With the guard on, of two such images
+  // the one whose HKS (Section 4.8's f) disagrees with the place by more than `fold_hks_ratio` times
+  // and `fold_hks_margin` more than the other's may not stay there or come back. Mirror partners (a
+  // left and a right paw on one place) have equal HKS and are left alone: which one is wrong is no
+  // local question, and forcing either away made the TOSCA centaur worse (NOTES.md section 30).
+  bool fold_guard = false;
+  double fold_source_radii = 2.0;
+  double fold_target_radii = 0.5;
+  double fold_hks_ratio = 2.0;
+  double fold_hks_margin = 0.02;
 };
 
 struct PolishResult {
@@ -60,6 +73,11 @@ class PolishRowCache {
   std::deque<int> order_;  // insertion order, oldest first
   std::size_t computed_rows_ = 0;
 };
+
+// Pairs of matches that fold as the fold guard sees them: their sources at least fold_source_radii
+// apart, their targets within fold_target_radii, and the HKS rule names the one that must leave. Both
+// shapes need rows from the matches' vertices.
+int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options);
 
 // `start`: matches whose targets have distance rows on T (a robust map: the refined sparse map's
 // anchors). The samples' first images are the Eq. (10) optimum (L1) against `start`, then the sweeps
