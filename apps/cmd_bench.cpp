@@ -381,6 +381,10 @@ void register_bench(CLI::App& app) {
     MatchFlags flags;
     parse_match_words(args->extra, checked, flags);
     ThreadLimit limit(flags.threads);
+    // The curves go to PREFIX.csv: an --out of that name would be overwritten by them.
+    if (!args->out.empty() && !args->curves.empty() &&
+        std::filesystem::path(args->out).lexically_normal() == std::filesystem::path(args->curves + ".csv").lexically_normal())
+      throw InvalidInputError("bench: --out " + args->out + " is also the --curves CSV (PREFIX.csv); give --curves another prefix");
     std::vector<PairRule> rules;
     for (const std::string& text : args->pair_options) rules.push_back(parse_pair_rule(text));
     const std::optional<PerturbOptions> noise =

@@ -36,7 +36,7 @@ echo "== scape with tunnels ($scapet)"
 build/reodesic bench "$data/scape" --perturb "$scapet" --symmetry "$out/scape.sym" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
 for s in scape topkids; do
   echo "== ablation $s"
-  build/reodesic bench "$data/$s" --ablation --symmetry "$out/$s.sym" --out "$out/ablation-$s.csv" --curves "$out/ablation-$s" | tee "$out/ablation-$s.txt"
+  build/reodesic bench "$data/$s" --ablation --symmetry "$out/$s.sym" --out "$out/ablation-$s.csv" --curves "$out/ablation-$s-curve" | tee "$out/ablation-$s.txt"
 done
 echo "== ablation scape with tunnels"
-build/reodesic bench "$data/scape" --perturb "$scapet" --ablation --symmetry "$out/scape.sym" --out "$out/ablation-scape-tunnels.csv" --curves "$out/ablation-scape-tunnels" | tee "$out/ablation-scape-tunnels.txt"
+build/reodesic bench "$data/scape" --perturb "$scapet" --ablation --symmetry "$out/scape.sym" --out "$out/ablation-scape-tunnels.csv" --curves "$out/ablation-scape-tunnels-curve" | tee "$out/ablation-scape-tunnels.txt"

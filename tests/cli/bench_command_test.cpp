@@ -68,6 +68,15 @@ TEST(BenchCommand, PairOptionsApplyToTheMatchingSourcesOnly) {
     std::getline(in, first);
     EXPECT_NE(first.find("--pair-options"), std::string::npos) << first;
   }
+  // --out naming the curves' CSV (PREFIX.csv) would be overwritten by them: refused up front.
+  EXPECT_EQ(run("bench '" + set.string() + "' --out '" + (dir / "same.csv").string() + "' --curves '" + (dir / "same").string() + "'", log), 3);
+  EXPECT_FALSE(fs::exists(dir / "same.csv"));
+  {
+    std::ifstream in(log);
+    std::string first;
+    std::getline(in, first);
+    EXPECT_NE(first.find("--curves"), std::string::npos) << first;
+  }
   fs::remove_all(dir);
 }
 
