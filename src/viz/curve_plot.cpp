@@ -11,7 +11,8 @@
 namespace reodesic {
 namespace {
 
-// Distinguishable colours (Okabe-Ito, then Tableau), cycled; every fourth series also dashed.
+// Distinguishable colours (Okabe-Ito, then Tableau), cycled; every fourth series dashed, and each
+// round of the palette the other way round.
 const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9",
                           "#000000", "#8C564B", "#7F7F7F", "#BCBD22", "#17BECF", "#F0E442"};
 
@@ -67,8 +68,11 @@ std::string error_fraction_svg(const std::string& title, const std::vector<doubl
   svg += fmt::format("<text transform=\"translate(18 {:.1f}) rotate(-90)\" text-anchor=\"middle\">share of truth lines within</text>\n",
                      top + ph / 2);
   for (std::size_t s = 0; s < series.size(); ++s) {
-    const char* colour = kColours[s % (sizeof(kColours) / sizeof(kColours[0]))];
-    const char* dash = s % 4 == 3 ? " stroke-dasharray=\"6 3\"" : "";
+    constexpr std::size_t kCount = sizeof(kColours) / sizeof(kColours[0]);
+    const char* colour = kColours[s % kCount];
+    // Each round of the palette swaps solid and dashed, so no two series look alike (13 ablation rows).
+    const bool dashed = (s % 4 == 3) != ((s / kCount) % 2 == 1);
+    const char* dash = dashed ? " stroke-dasharray=\"6 3\"" : "";
     std::string points;
     for (std::size_t i = 0; i < thresholds.size(); ++i)
       points += fmt::format("{:.1f},{:.1f} ", X(thresholds[i]), Y(series[s].fractions[i]));

@@ -2,6 +2,7 @@
 // errors for malformed input.
 #include <cmath>
 #include <regex>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -44,6 +45,25 @@ TEST(CurvePlot, OneCurvePerSeriesWithEscapedLabels) {
   }
   EXPECT_EQ(points, 12);
   EXPECT_NE(svg.find(",46.0 "), std::string::npos);  // fraction 1 on the top edge (y0 = 46)
+}
+
+// The ablation plots 13 series, more than the palette's 12 colours: no two may look alike.
+TEST(CurvePlot, EverySeriesOfALongListHasItsOwnStyle) {
+  const std::vector<double> t{0.0, 0.25};
+  std::vector<CurveSeries> series;
+  for (int k = 0; k < 24; ++k) {
+    std::string name = std::to_string(k);
+    name.insert(0, 1, 's');
+    series.push_back({name, {0.0, 1.0}});
+  }
+  const std::string svg = error_fraction_svg("many", t, series);
+  const std::regex line("<polyline points=\"[^\"]*\" fill=\"none\" stroke=\"(#[0-9A-Fa-f]{6})\" stroke-width=\"2\"([^/]*)/>");
+  std::set<std::string> styles;
+  int lines = 0;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it, ++lines)
+    styles.insert((*it)[1].str() + (*it)[2].str());
+  EXPECT_EQ(lines, 24);
+  EXPECT_EQ(styles.size(), 24u);  // 12 colours, each solid once and dashed once
 }
 
 TEST(CurvePlot, RejectsMalformedSeries) {
