@@ -71,6 +71,12 @@ bool must_leave(double disagreement, double other_disagreement, const PolishOpti
   return disagreement > o.fold_hks_ratio * other_disagreement && disagreement - other_disagreement > o.fold_hks_margin;
 }
 
+// A fold the rule decides: sources at least `far` apart (g_S = gs), images within `near` (g_T = gt),
+// and one of the two must leave (di, dj: their HKS disagreements with their images).
+bool decided_fold(double gs, double gt, double di, double dj, double far, double near, const PolishOptions& o) {
+  return gs >= far && gt < near && (must_leave(di, dj, o) || must_leave(dj, di, o));
+}
+
 // Vertices the image of one sample may not take (the fold guard): within `radius` of the image of a
 // sample far from it in the source, where its HKS would disagree clearly more than that one's does.
 struct Exclusion {
@@ -127,9 +133,7 @@ int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished
     const double da = std::abs(S.hks[a.source] - T.hks[a.target]);
     for (std::size_t j = i + 1; j < polished.size(); ++j) {
       const VertexMatch& b = polished[j];
-      if (S.g(a.source, b.source) < fs || row[b.target] >= ft) continue;
-      const double db = std::abs(S.hks[b.source] - T.hks[b.target]);
-      folds += must_leave(da, db, options) || must_leave(db, da, options);
+      folds += decided_fold(S.g(a.source, b.source), row[b.target], da, std::abs(S.hks[b.source] - T.hks[b.target]), fs, ft, options);
     }
   }
   return folds;
@@ -195,11 +199,10 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     for (int i = 0; i < N; ++i) {
       const float* row = cache.row(img[static_cast<std::size_t>(i)]);
       const double di = disagreement(i, img[static_cast<std::size_t>(i)]);
-      for (int j = i + 1; j < N; ++j) {
-        if (gs[static_cast<std::size_t>(i) * N + j] < fold_source || !(row[img[static_cast<std::size_t>(j)]] < fold_target)) continue;
-        const double dj = disagreement(j, img[static_cast<std::size_t>(j)]);
-        if (must_leave(di, dj, options) || must_leave(dj, di, options)) return true;
-      }
+      for (int j = i + 1; j < N; ++j)
+        if (decided_fold(gs[static_cast<std::size_t>(i) * N + j], row[img[static_cast<std::size_t>(j)]], di,
+                         disagreement(j, img[static_cast<std::size_t>(j)]), fold_source, fold_target, options))
+          return true;
     }
     return false;
   };
