@@ -64,6 +64,12 @@ constexpr float kFar = 1.0f;  // an unreachable pair costs a unit-area length (l
 
 float gap(float s, float t) { return std::isfinite(t) ? std::abs(s - t) : kFar; }
 
+// The fold guard reads the HKS of both shapes (set with their heat times).
+void require_hks(const ShapeData& S, const ShapeData& T) {
+  if (S.hks.size() != S.num_vertices() || T.hks.size() != T.num_vertices())
+    throw Error("internal: the fold guard needs both shapes' heat times set (ShapeData::set_heat_times)");
+}
+
 // The fold guard's rule for two images in one place whose sources are far apart: the sample whose
 // HKS (Section 4.8's f) disagrees clearly more with the place leaves it. Mirror partners (a left and a
 // right paw) have the same HKS; no local test tells which of them is wrong, and the guard leaves them.
@@ -123,8 +129,7 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
 }  // namespace
 
 int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options) {
-  if (S.hks.size() != S.num_vertices() || T.hks.size() != T.num_vertices())
-    throw Error("internal: fold_count needs both shapes' heat times set (ShapeData::set_heat_times)");
+  require_hks(S, T);
   const double fs = options.fold_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
   int folds = 0;
   for (std::size_t i = 0; i < polished.size(); ++i) {
@@ -142,8 +147,7 @@ int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
                             PolishRowCache* shared) {
   const int N = S.num_samples(), VT = T.num_vertices();
-  if (options.fold_guard && (S.hks.size() != S.num_vertices() || T.hks.size() != VT))
-    throw Error("internal: the fold guard needs both shapes' heat times set (ShapeData::set_heat_times)");
+  if (options.fold_guard) require_hks(S, T);
   PolishResult out;
   // g_S between samples.
   std::vector<float> gs(static_cast<std::size_t>(N) * N);
