@@ -421,6 +421,16 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       r.polished = polish_samples(*S, *T, r.polished.map, guarded, &rows);
       say(fmt::format("fold guard: {} fold pairs, {} after polishing again", r.folds, fold_count(*S, *T, r.polished.map, o.polish)));
     }
+    // Stage 5d (not in the paper, polish.h): a fold the HKS cannot decide (mirror partners, the TOSCA
+    // cat's two front paws on the right one) is undone each way, and the lower objective wins.
+    if (o.mirror_folds && r.polished.sweeps > 0) {
+      PolishOptions p = o.polish;
+      p.fold_guard = o.fold_guard;
+      const double before = r.polished.objective;
+      r.mirror_folds = undo_mirror_folds(*S, *T, r.polished, p, o.mirror_fold_rounds, &rows);
+      if (r.mirror_folds > 0)
+        say(fmt::format("mirror folds: {} undone, objective {:.5f} -> {:.5f}", r.mirror_folds, before, r.polished.objective));
+    }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     // The polishing is over: its row cache and every row but the winner's are freed before the full
     // dense map, which allocates its own tables.
@@ -536,6 +546,9 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"flip_alleviation", o.symmetry.enabled},
       {"orientation_threshold", r.orientation_threshold},
       {"fold_guard", o.fold_guard},
+      {"mirror_folds", o.mirror_folds},
+      {"mirror_fold_rounds", o.mirror_fold_rounds},
+      {"apart_radii", o.polish.apart_radii},
       {"consistency_filter", o.dense.consistency_filter},
       {"zeta_fraction", o.dense.zeta_fraction},
       {"complete", o.dense.complete},
@@ -572,6 +585,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                    {"sweeps", r.polished.sweeps},
                    {"moved_last_sweep", r.polished.moved_last},
                    {"folds_before_guard", r.folds},
+                   {"mirror_folds_undone", r.mirror_folds},
                    {"geodesic_rows", r.polish_rows}};
   j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};

@@ -91,11 +91,18 @@ struct Exclusion {
     double disagreement;    // |f_S(keeper) - f_T(its image)|
   };
   std::vector<Keeper> keepers;
+  struct Forced {
+    const float* row;  // distances from the image this one must keep away from (Apart)
+    float radius;
+  };
+  std::vector<Forced> forced;
   float radius = 0;
   double f_source = 0;      // f_S of the sample being placed
   const Eigen::VectorXd* f_target = nullptr;
   const PolishOptions* options = nullptr;
   bool excludes(int v) const {
+    for (const Forced& f : forced)
+      if (f.row[v] < f.radius) return true;
     for (const Keeper& k : keepers)
       if (k.row[v] < radius && must_leave(std::abs(f_source - (*f_target)[v]), k.disagreement, *options)) return true;
     return false;
@@ -144,8 +151,29 @@ int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished
   return folds;
 }
 
+std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeData& T, const SparseMap& polished,
+                                              const PolishOptions& options) {
+  require_hks(S, T);
+  const double fs = options.mirror_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
+  const double guard_fs = options.fold_source_radii * S.sampling_radius;
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t i = 0; i < polished.size(); ++i) {
+    const VertexMatch& a = polished[i];
+    const double* row = T.row(a.target);
+    const double da = std::abs(S.hks[a.source] - T.hks[a.target]);
+    for (std::size_t j = i + 1; j < polished.size(); ++j) {
+      const VertexMatch& b = polished[j];
+      const double gs = S.g(a.source, b.source), gt = row[b.target];
+      const double db = std::abs(S.hks[b.source] - T.hks[b.target]);
+      if (gs >= fs && gt < ft && !decided_fold(gs, gt, da, db, guard_fs, ft, options))
+        out.push_back({static_cast<int>(i), static_cast<int>(j)});
+    }
+  }
+  return out;
+}
+
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
-                            PolishRowCache* shared) {
+                            PolishRowCache* shared, const std::vector<Apart>& apart) {
   const int N = S.num_samples(), VT = T.num_vertices();
   if (options.fold_guard) require_hks(S, T);
   PolishResult out;
@@ -198,7 +226,10 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
   auto disagreement = [&](int i, int image_i) { return std::abs(S.hks[S.sample_vertex(i)] - T.hks[image_i]); };
   // With the guard, a configuration with a fold (one the rule decides) is never kept as the best while
   // one without has been seen: the folded start usually has the lower objective (that is how it held).
+  const float apart_radius = static_cast<float>(options.apart_radii * T.sampling_radius);
   auto folded = [&](const std::vector<int>& img) {
+    for (const Apart& a : apart)
+      if (cache.row(img[static_cast<std::size_t>(a.keeper)])[img[static_cast<std::size_t>(a.leaver)]] < apart_radius) return true;
     if (!options.fold_guard) return false;
     for (int i = 0; i < N; ++i) {
       const float* row = cache.row(img[static_cast<std::size_t>(i)]);
@@ -225,8 +256,10 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     tbb::parallel_for(0, N, [&](int i) {
       std::vector<float> want, weight;
       std::vector<const float*> rows;
-      Exclusion exclusion{.keepers = {}, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
+      Exclusion exclusion{.keepers = {}, .forced = {}, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
                           .f_target = &T.hks, .options = &options};
+      for (const Apart& a : apart)
+        if (a.leaver == i) exclusion.forced.push_back({cache.row(image[static_cast<std::size_t>(a.keeper)]), apart_radius});
       for (int j = 0; j < N; ++j)
         if (j != i) {
           want.push_back(gs[static_cast<std::size_t>(i) * N + j]);
@@ -235,7 +268,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
           if (options.fold_guard && want.back() >= fold_source)
             exclusion.keepers.push_back({rows.back(), disagreement(j, image[static_cast<std::size_t>(j)])});
         }
-      const Exclusion* ex = options.fold_guard ? &exclusion : nullptr;
+      const Exclusion* ex = options.fold_guard || !exclusion.forced.empty() ? &exclusion : nullptr;
       // The first sweep searches the whole target (an image may be far off); later ones the geodesic
       // ball of `local_radius` around the current image, which is where a converging image moves.
       const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex)
@@ -285,6 +318,31 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     T.add_row(v, std::move(wide));
   }
   return out;
+}
+
+int undo_mirror_folds(const ShapeData& S, ShapeData& T, PolishResult& polished, const PolishOptions& options,
+                      int rounds, PolishRowCache* cache) {
+  std::vector<Apart> apart;
+  int undone = 0;
+  for (; undone < rounds; ++undone) {
+    const auto folds = mirror_folds(S, T, polished.map, options);
+    if (folds.empty()) break;
+    const auto [i, j] = folds.front();
+    std::vector<Apart> a = apart, b = apart;
+    a.push_back({i, j});
+    b.push_back({j, i});
+    PolishResult pa = polish_samples(S, T, polished.map, options, cache, a);
+    PolishResult pb = polish_samples(S, T, polished.map, options, cache, b);
+    // A way that leaves a fold the HKS decides (the guard's kind) is no way out: the map stays as it is
+    // unless at least one way has none (TOSCA remeshed cat1 -> cat2: both ways put a far sample on
+    // another's place, 5.14 -> 5.37 when the lower objective was taken anyway).
+    const bool ok_a = fold_count(S, T, pa.map, options) == 0, ok_b = fold_count(S, T, pb.map, options) == 0;
+    if (!ok_a && !ok_b) break;
+    const bool first = ok_a && (!ok_b || pa.objective <= pb.objective);
+    polished = first ? std::move(pa) : std::move(pb);
+    apart = first ? std::move(a) : std::move(b);
+  }
+  return undone;
 }
 
 }  // namespace reodesic

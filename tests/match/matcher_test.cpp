@@ -305,6 +305,19 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   EXPECT_LT(eb.d_grd, 6.5);
 }
 
+// TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
+// hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
+// sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
+TEST(Matcher, RealCentaurMirrorFoldIsUndone) {
+  const auto p = real_pair("tosca", "centaur0", "centaur1", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
+  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  EXPECT_GE(r.mirror_folds, 1);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.unmatched_share, 0.02);
+  EXPECT_LT(e.d_grd, 5.5);
+}
+
 }  // namespace
 }  // namespace reodesic
 
@@ -462,6 +475,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   MatchOptions paper_filter;
   paper_filter.ratio_filter_under_noise = true;
   paper_filter.fold_guard = false;
+  paper_filter.mirror_folds = false;
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
   EXPECT_GT(f.folds, 0);

@@ -4,6 +4,7 @@
 
 #include "reodesic/match/polish.h"
 #include "reodesic/spectral/spectrum.h"
+#include "reodesic/shapes/procedural.h"
 #include "test_shapes.h"
 
 namespace reodesic {
@@ -106,6 +107,67 @@ TEST(Polish, FoldCountNamesAnImageOnAFarSamplesPlace) {
   // only shows the guard does not hold it there).
   const PolishResult q = polish_samples(S, T, folded, o);
   EXPECT_EQ(fold_count(S, T, q.map, o), 0);
+}
+
+
+// Mirror folds: two limb tips of the figure with the same HKS, one planted on the other's image. The
+// HKS guard cannot tell which is wrong (fold_count 0), mirror_folds names the pair, polishing with one
+// kept apart holds it apart, and undo_mirror_folds returns both to the truth. (On an exactly isometric
+// copy either way back ends at the truth; which way the objective chooses is tested on the real
+// centaur, Matcher.RealCentaurMirrorFoldIsUndone.)
+TEST(Polish, AMirrorFoldIsNamedKeptApartAndUndone) {
+  const Mesh m = articulated_figure({.resolution = 1});
+  ShapeData S(m, {}), T(moved_copy(m), {});
+  const std::vector<double> times = default_heat_times(S.spectrum);
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  SparseMap truth;
+  for (int r = 0; r < S.num_samples(); ++r) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  PolishOptions o;
+  o.fold_guard = true;
+  // The pair of far samples whose HKS agree best (two limb tips).
+  int a = -1, b = -1;
+  double best = 1e9;
+  for (int i = 0; i < S.num_samples(); ++i)
+    for (int j = i + 1; j < S.num_samples(); ++j) {
+      const int u = S.sample_vertex(i), v = S.sample_vertex(j);
+      const double d = std::abs(S.hks[u] - S.hks[v]);
+      if (S.g(u, v) > 3 * o.fold_source_radii * S.sampling_radius && d < best) best = d, a = i, b = j;
+    }
+  ASSERT_GE(a, 0);
+  ASSERT_LT(best, o.fold_hks_margin);
+  std::vector<int> sv;
+  for (const VertexMatch& x : truth) sv.push_back(x.target);
+  T.ensure_rows(sv);
+  EXPECT_TRUE(mirror_folds(S, T, truth, o).empty());
+  SparseMap folded = truth;
+  folded[static_cast<std::size_t>(a)].target = S.sample_vertex(b);
+  EXPECT_EQ(fold_count(S, T, folded, o), 0);  // the HKS rule does not decide it
+  const auto named = mirror_folds(S, T, folded, o);
+  ASSERT_EQ(named.size(), 1u);
+  EXPECT_EQ(named[0], std::make_pair(a, b));
+  // Kept apart, an image stays apart_radii from the other's however the rest pull: the sample nearest
+  // to a in the source must keep 1.5 radii from a's image, which the truth does not.
+  int c = -1;
+  for (int r = 0; r < S.num_samples(); ++r)
+    if (r != a && (c < 0 || S.g(S.sample_vertex(a), S.sample_vertex(r)) < S.g(S.sample_vertex(a), S.sample_vertex(c)))) c = r;
+  PolishOptions wide = o;
+  wide.apart_radii = 1.5;
+  ASSERT_LT(S.g(S.sample_vertex(a), S.sample_vertex(c)), wide.apart_radii * S.sampling_radius);
+  const PolishResult held = polish_samples(S, T, truth, wide, nullptr, {{.leaver = c, .keeper = a}});
+  const int ha = held.map[static_cast<std::size_t>(a)].target, hc = held.map[static_cast<std::size_t>(c)].target;
+  T.ensure_rows(std::vector<int>{ha});
+  EXPECT_GE(T.g(ha, hc), wide.apart_radii * T.sampling_radius);
+  EXPECT_GT(held.objective, 0);
+  PolishResult p;
+  p.map = folded;
+  EXPECT_EQ(undo_mirror_folds(S, T, p, o, 2), 1);
+  EXPECT_TRUE(mirror_folds(S, T, p.map, o).empty());
+  for (const VertexMatch& x : p.map) {
+    T.ensure_rows(std::vector<int>{x.target});
+    EXPECT_LE(T.g(x.source, x.target), 1.01 * T.mean_edge) << "sample at " << x.source;
+  }
+  EXPECT_LT(p.objective, held.objective);
 }
 
 }  // namespace

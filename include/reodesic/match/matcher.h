@@ -131,6 +131,11 @@ struct MatchOptions {
   // target (a fold, polish.h), are polished once more with the fold guard before the dense map. Not
   // in the paper; only the final map is affected, never the selection (NOTES.md section 30).
   bool fold_guard = true;
+  // Mirror folds (polish.h): where two far samples still share an image and the HKS cannot tell which
+  // is wrong (mirror partners: both front paws of the TOSCA cat on the right one), each in turn is sent
+  // away and the samples are polished again; the lower objective decides.
+  bool mirror_folds = true;
+  int mirror_fold_rounds = 2;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
   // Names that errors about one shape start with (the command line passes the file names).
   std::string source_name = "source", target_name = "target";
@@ -158,6 +163,7 @@ struct MatchResult {
   SparseMap anchors;                    // phi'_robust of Section 4.7 (repeats kept), or the polished samples
   PolishResult polished;                // the winner's polished samples (empty when polishing is off)
   int folds = 0;                        // fold pairs among them before the fold guard (polish.h)
+  int mirror_folds = 0;                 // mirror folds undone (polish.h)
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;

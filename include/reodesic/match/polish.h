@@ -34,13 +34,25 @@ struct PolishOptions {
   // TOSCA dog) then holds itself in place on top of right ones. With the guard on, of two such images
   // the one whose HKS (Section 4.8's f) disagrees with the place by more than `fold_hks_ratio` times
   // and `fold_hks_margin` more than the other's may not stay there or come back. Mirror partners (a
-  // left and a right paw on one place) have equal HKS and are left alone: which one is wrong is no
-  // local question, and forcing either away made the TOSCA centaur worse (NOTES.md section 30).
+  // left and a right paw on one place) have equal HKS and are left to undo_mirror_folds: which one is
+  // wrong is no local question, and forcing both away made the TOSCA centaur worse (NOTES.md 30, 31).
   bool fold_guard = false;
   double fold_source_radii = 2.0;
   double fold_target_radii = 0.5;
   double fold_hks_ratio = 2.0;
   double fold_hks_margin = 0.02;
+  // Mirror folds (the ones the HKS does not decide, undo_mirror_folds): the member sent away may not
+  // come within this many target sampling radii of the other's image. It must leave the limb: at 0.5
+  // and 0.75 the TOSCA centaur's wrong hand stays on the right one's and the objective chooses wrong
+  // (D_grd 8.6); from 1 on both the cat and the centaur come right (NOTES.md section 31).
+  double apart_radii = 1.5;
+  double mirror_source_radii = 2.0;  // mirror_folds: sources at least this far apart (source radii)
+};
+
+// One sample that must keep its image away from another's (a mirror fold undone): sample indices.
+struct Apart {
+  int leaver = -1;
+  int keeper = -1;
 };
 
 struct PolishResult {
@@ -79,11 +91,25 @@ class PolishRowCache {
 // shapes need rows from the matches' vertices.
 int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options);
 
+// Folds the HKS rule does not decide (mirror partners on one place), as pairs of sample indices
+// (i < j): their sources at least fold_source_radii apart, their targets within fold_target_radii.
+std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeData& T, const SparseMap& polished,
+                                              const PolishOptions& options);
+
 // `start`: matches whose targets have distance rows on T (a robust map: the refined sparse map's
 // anchors). The samples' first images are the Eq. (10) optimum (L1) against `start`, then the sweeps
 // polish them against each other. Leaves distance rows on T for every final image.
 // `cache`: rows shared with other runs on the same target (else a private cache).
+// `apart`: samples whose images must stay apart_radii from another's, at every sweep and in the result.
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
-                            PolishRowCache* cache = nullptr);
+                            PolishRowCache* cache = nullptr, const std::vector<Apart>& apart = {});
+
+// Mirror folds undone (the matcher's stage 5d, not in the paper): an isometry is injective, so of two
+// far samples on one image one is wrong, and where the HKS cannot say which (mirror partners), each
+// in turn is sent apart_radii away from the other and the samples are polished again from `polished`;
+// the lower objective wins and stays apart in later rounds. Up to `rounds` folds, the first of
+// mirror_folds each time. Returns how many were undone; `polished` is replaced where any was.
+int undo_mirror_folds(const ShapeData& S, ShapeData& T, PolishResult& polished, const PolishOptions& options,
+                      int rounds, PolishRowCache* cache = nullptr);
 
 }  // namespace reodesic
