@@ -422,7 +422,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       say(fmt::format("fold guard: {} fold pairs, {} after polishing again", r.folds, fold_count(*S, *T, r.polished.map, o.polish)));
     }
     // Stage 5d (not in the paper, polish.h): a fold the HKS cannot decide (mirror partners, the TOSCA
-    // cat's two front paws on the right one) is undone each way, and the lower objective wins.
+    // cat's two hind paws on the right one) is undone each way, and the lower objective wins.
     if (o.mirror_folds && r.polished.sweeps > 0) {
       PolishOptions p = o.polish;
       p.fold_guard = o.fold_guard;

@@ -132,7 +132,7 @@ struct MatchOptions {
   // in the paper; only the final map is affected, never the selection (NOTES.md section 30).
   bool fold_guard = true;
   // Mirror folds (polish.h): where two far samples still share an image and the HKS cannot tell which
-  // is wrong (mirror partners: both front paws of the TOSCA cat on the right one), each in turn is sent
+  // is wrong (mirror partners: both hind paws of the TOSCA cat on the right one), each in turn is sent
   // away and the samples are polished again; the lower objective decides.
   bool mirror_folds = true;
   int mirror_fold_rounds = 2;
