@@ -43,8 +43,9 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--reflected-twins", o.reflected_twins, "with --select-polished: also rebuild each finalist from its triplet on the trusted side (chirality)")->capture_default_str();
   app.add_option("--fold-guard", o.fold_guard, "polish the winner's samples again where two far-apart samples share an image and the HKS names the one that must leave")->capture_default_str();
   app.add_option("--mirror-folds", o.mirror_folds, "where two far-apart samples still share an image and the HKS cannot tell which is wrong, send each away in turn, polish again and keep the lower objective")->capture_default_str();
-  app.add_option("--apart-radii", o.polish.apart_radii, "undoing a mirror fold: how far (target sampling radii) the leaving image must keep from the other")->capture_default_str();
-  app.add_option("--mirror-source-radii", o.polish.mirror_source_radii, "mirror folds: how far apart (source sampling radii) two samples on one image must be")->capture_default_str();
+  app.add_option("--apart-radii", o.polish.apart_radii, "undoing a mirror fold: how far (target sampling radii) the leaving image must keep from the other")->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  app.add_option("--mirror-source-radii", o.polish.mirror_source_radii, "mirror folds: how far apart (source sampling radii) two samples on one image must be")->capture_default_str()->check(CLI::Range(0.01, 100.0));
+  app.add_option("--mirror-fold-rounds", o.mirror_fold_rounds, "mirror folds undone at most, one after another")->capture_default_str()->check(CLI::Range(0, 50));
   app.add_option("--twin-chirality", o.twin_chirality_min, "chirality magnitude a seed of a reflected twin needs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--orientation-threshold-under-noise", o.orientation_threshold_under_noise, "the same where the Euler characteristics or the boundary loops differ")->capture_default_str()->check(CLI::Range(0.0, 1.0));
