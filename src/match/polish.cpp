@@ -133,42 +133,42 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
   return best;
 }
 
-}  // namespace
-
-int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options) {
+// Every pair (i < j) of `polished`'s matches with their g_S, g_T and HKS disagreements: what the fold
+// rules read (T needs rows from the matches' targets).
+template <class Visit>
+void for_each_pair(const ShapeData& S, const ShapeData& T, const SparseMap& polished, Visit&& visit) {
   require_hks(S, T);
-  const double fs = options.fold_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
-  int folds = 0;
   for (std::size_t i = 0; i < polished.size(); ++i) {
     const VertexMatch& a = polished[i];
     const double* row = T.row(a.target);
     const double da = std::abs(S.hks[a.source] - T.hks[a.target]);
     for (std::size_t j = i + 1; j < polished.size(); ++j) {
       const VertexMatch& b = polished[j];
-      folds += decided_fold(S.g(a.source, b.source), row[b.target], da, std::abs(S.hks[b.source] - T.hks[b.target]), fs, ft, options);
+      visit(static_cast<int>(i), static_cast<int>(j), S.g(a.source, b.source), row[b.target], da,
+            std::abs(S.hks[b.source] - T.hks[b.target]));
     }
   }
+}
+
+}  // namespace
+
+int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options) {
+  const double fs = options.fold_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
+  int folds = 0;
+  for_each_pair(S, T, polished, [&](int, int, double gs, double gt, double da, double db) {
+    folds += decided_fold(gs, gt, da, db, fs, ft, options);
+  });
   return folds;
 }
 
 std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeData& T, const SparseMap& polished,
                                               const PolishOptions& options) {
-  require_hks(S, T);
   const double fs = options.mirror_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
   const double guard_fs = options.fold_source_radii * S.sampling_radius;
   std::vector<std::pair<int, int>> out;
-  for (std::size_t i = 0; i < polished.size(); ++i) {
-    const VertexMatch& a = polished[i];
-    const double* row = T.row(a.target);
-    const double da = std::abs(S.hks[a.source] - T.hks[a.target]);
-    for (std::size_t j = i + 1; j < polished.size(); ++j) {
-      const VertexMatch& b = polished[j];
-      const double gs = S.g(a.source, b.source), gt = row[b.target];
-      const double db = std::abs(S.hks[b.source] - T.hks[b.target]);
-      if (gs >= fs && gt < ft && !decided_fold(gs, gt, da, db, guard_fs, ft, options))
-        out.push_back({static_cast<int>(i), static_cast<int>(j)});
-    }
-  }
+  for_each_pair(S, T, polished, [&](int i, int j, double gs, double gt, double da, double db) {
+    if (gs >= fs && gt < ft && !decided_fold(gs, gt, da, db, guard_fs, ft, options)) out.push_back({i, j});
+  });
   return out;
 }
 

@@ -18,6 +18,16 @@ Mesh moved_copy(const Mesh& m) {
   return out;
 }
 
+// Both shapes' HKS at the default heat times, and the identity at S's samples (T is a moved copy).
+SparseMap with_hks_and_truth(ShapeData& S, ShapeData& T) {
+  const std::vector<double> times = default_heat_times(S.spectrum);
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  SparseMap truth;
+  for (int r = 0; r < S.num_samples(); ++r) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  return truth;
+}
+
 // A vertex `hops` edges away from v along the first neighbours.
 int walk(const EdgeGraph& g, int v, int hops) {
   for (int h = 0; h < hops; ++h) v = g.neighbors[static_cast<std::size_t>(g.offsets[static_cast<std::size_t>(v)])];
@@ -80,11 +90,7 @@ TEST(Polish, AWrongMapCannotBePolishedIntoAgreement) {
 TEST(Polish, FoldCountNamesAnImageOnAFarSamplesPlace) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(moved_copy(m), {});
-  const std::vector<double> times = default_heat_times(S.spectrum);
-  S.set_heat_times(times);
-  T.set_heat_times(times);
-  SparseMap truth;
-  for (int r = 0; r < S.num_samples(); ++r) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  const SparseMap truth = with_hks_and_truth(S, T);
   PolishOptions o;
   EXPECT_EQ(fold_count(S, T, truth, o), 0);
   // The sample farthest from tip 0 whose HKS differs from the tip's by more than the rule's margin.
@@ -118,11 +124,7 @@ TEST(Polish, FoldCountNamesAnImageOnAFarSamplesPlace) {
 TEST(Polish, AMirrorFoldIsNamedKeptApartAndUndone) {
   const Mesh m = articulated_figure({.resolution = 1});
   ShapeData S(m, {}), T(moved_copy(m), {});
-  const std::vector<double> times = default_heat_times(S.spectrum);
-  S.set_heat_times(times);
-  T.set_heat_times(times);
-  SparseMap truth;
-  for (int r = 0; r < S.num_samples(); ++r) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0});
+  const SparseMap truth = with_hks_and_truth(S, T);
   PolishOptions o;
   o.fold_guard = true;
   // The pair of far samples whose HKS agree best (two limb tips).
