@@ -91,18 +91,15 @@ struct Exclusion {
     double disagreement;    // |f_S(keeper) - f_T(its image)|
   };
   std::vector<Keeper> keepers;
-  struct Forced {
-    const float* row;  // distances from the image this one must keep away from (Apart)
-    float radius;
-  };
-  std::vector<Forced> forced;
+  std::vector<const float*> forced;  // images this one must keep `forced_radius` away from (Apart)
+  float forced_radius = 0;
   float radius = 0;
   double f_source = 0;      // f_S of the sample being placed
   const Eigen::VectorXd* f_target = nullptr;
   const PolishOptions* options = nullptr;
   bool excludes(int v) const {
-    for (const Forced& f : forced)
-      if (f.row[v] < f.radius) return true;
+    for (const float* row : forced)
+      if (row[v] < forced_radius) return true;
     for (const Keeper& k : keepers)
       if (k.row[v] < radius && must_leave(std::abs(f_source - (*f_target)[v]), k.disagreement, *options)) return true;
     return false;
@@ -256,10 +253,10 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     tbb::parallel_for(0, N, [&](int i) {
       std::vector<float> want, weight;
       std::vector<const float*> rows;
-      Exclusion exclusion{.keepers = {}, .forced = {}, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
+      Exclusion exclusion{.keepers = {}, .forced = {}, .forced_radius = apart_radius, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
                           .f_target = &T.hks, .options = &options};
       for (const Apart& a : apart)
-        if (a.leaver == i) exclusion.forced.push_back({cache.row(image[static_cast<std::size_t>(a.keeper)]), apart_radius});
+        if (a.leaver == i) exclusion.forced.push_back(cache.row(image[static_cast<std::size_t>(a.keeper)]));
       for (int j = 0; j < N; ++j)
         if (j != i) {
           want.push_back(gs[static_cast<std::size_t>(i) * N + j]);

@@ -148,18 +148,16 @@ TEST(Polish, AMirrorFoldIsNamedKeptApartAndUndone) {
   const auto named = mirror_folds(S, T, folded, o);
   ASSERT_EQ(named.size(), 1u);
   EXPECT_EQ(named[0], std::make_pair(a, b));
-  // Kept apart, an image stays apart_radii from the other's however the rest pull: the sample nearest
-  // to a in the source must keep 1.5 radii from a's image, which the truth does not.
+  // Kept apart, an image stays apart_radii (1.5) from the other's however the rest pull: the sample
+  // nearest to a in the source must keep that far from a's image, which the truth does not.
   int c = -1;
   for (int r = 0; r < S.num_samples(); ++r)
     if (r != a && (c < 0 || S.g(S.sample_vertex(a), S.sample_vertex(r)) < S.g(S.sample_vertex(a), S.sample_vertex(c)))) c = r;
-  PolishOptions wide = o;
-  wide.apart_radii = 1.5;
-  ASSERT_LT(S.g(S.sample_vertex(a), S.sample_vertex(c)), wide.apart_radii * S.sampling_radius);
-  const PolishResult held = polish_samples(S, T, truth, wide, nullptr, {{.leaver = c, .keeper = a}});
+  ASSERT_LT(S.g(S.sample_vertex(a), S.sample_vertex(c)), o.apart_radii * S.sampling_radius);
+  const PolishResult held = polish_samples(S, T, truth, o, nullptr, {{.leaver = c, .keeper = a}});
   const int ha = held.map[static_cast<std::size_t>(a)].target, hc = held.map[static_cast<std::size_t>(c)].target;
   T.ensure_rows(std::vector<int>{ha});
-  EXPECT_GE(T.g(ha, hc), wide.apart_radii * T.sampling_radius);
+  EXPECT_GE(T.g(ha, hc), o.apart_radii * T.sampling_radius);
   EXPECT_GT(held.objective, 0);
   PolishResult p;
   p.map = folded;

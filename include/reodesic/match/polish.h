@@ -92,7 +92,7 @@ class PolishRowCache {
 int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options);
 
 // Folds the HKS rule does not decide (mirror partners on one place), as pairs of sample indices
-// (i < j): their sources at least fold_source_radii apart, their targets within fold_target_radii.
+// (i < j): their sources at least mirror_source_radii apart, their targets within fold_target_radii.
 std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeData& T, const SparseMap& polished,
                                               const PolishOptions& options);
 
@@ -107,8 +107,10 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
 // Mirror folds undone (the matcher's stage 5d, not in the paper): an isometry is injective, so of two
 // far samples on one image one is wrong, and where the HKS cannot say which (mirror partners), each
 // in turn is sent apart_radii away from the other and the samples are polished again from `polished`;
-// the lower objective wins and stays apart in later rounds. Up to `rounds` folds, the first of
-// mirror_folds each time. Returns how many were undone; `polished` is replaced where any was.
+// the lower objective wins and stays apart in later rounds, unless that way leaves a fold the HKS
+// decides (fold_count); where both ways do, the map stays and no later fold is tried. Up to `rounds`
+// folds, the first of mirror_folds each time. Returns how many were undone; `polished` is replaced
+// where any was.
 int undo_mirror_folds(const ShapeData& S, ShapeData& T, PolishResult& polished, const PolishOptions& options,
                       int rounds, PolishRowCache* cache = nullptr);
 
