@@ -34,7 +34,11 @@ void run_info(const InfoOptions& opt) {
   count("boundary loops", info.boundary_loops);
   count("boundary edges", info.boundary_edges);
   count("euler characteristic", info.euler_characteristic);
-  row("genus", fmt::format("{:g}", info.genus));
+  // (2C - chi - B) / 2 counts handles on a manifold; a non-manifold vertex or edge (two sheets pinched
+  // together, as on SCAPE mesh008) shifts chi, and the formula then gives no whole number.
+  const bool manifold = info.non_manifold_edges == 0 && info.non_manifold_vertices == 0;
+  row("genus", manifold ? fmt::format("{:g}", info.genus)
+                        : fmt::format("{:g} (the manifold formula; the mesh is not a manifold)", info.genus));
   count("non-manifold edges", info.non_manifold_edges);
   count("non-manifold vertices", info.non_manifold_vertices);
   count("degenerate faces", info.degenerate_faces);

@@ -136,24 +136,45 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                      (o.spare_extremities == SpareExtremities::WhenTopologyDiffers && topology_differs);
   o.brute.spare_extremities = spare ? o.spare_count : 0;
   r.spare_extremities = o.brute.spare_extremities;
+  // Each initialisation belongs to one or both scorings of the brute force (bit 0: as configured,
+  // bit 1: plain geodesics, with BruteScore::Both); stage 4 takes finalists from each.
+  const bool both_scores = o.reodesics && (o.brute_score == MatchOptions::BruteScore::Both ||
+                                           (o.brute_score == MatchOptions::BruteScore::BothWhenTopologyDiffers && topology_differs));
+  if (o.brute_score == MatchOptions::BruteScore::Geodesic) o.brute.distance = DistanceKind::Geodesic;
   r.brute = brute_force_maps(*S, *T, o.brute);
+  if (both_scores) {
+    BruteForceOptions geodesic = o.brute;
+    geodesic.distance = DistanceKind::Geodesic;
+    r.brute_geodesic = brute_force_maps(*S, *T, geodesic);
+  }
   std::vector<SparseMap> initial;
-  for (std::size_t c = 0; c < r.brute.size(); ++c) {
-    initial.push_back(r.brute[c].map);
-    r.candidate_labels.push_back(fmt::format("brute {}", c));
-  }
-  // Symmetric flips of the best brute-force map (Section 4.9): they compete at the sparse resolution.
-  if (o.symmetry.enabled) {
-    const auto pairs = symmetric_pairs(*T, o.brute.num_extremities, o.symmetry);
-    const auto flips = flipped_maps(r.brute.front().map, pairs);
-    for (std::size_t f = 0; f < flips.size(); ++f) {
-      initial.push_back(flips[f]);
-      r.candidate_labels.push_back(f == 0 ? "bilateral flip of brute 0" : fmt::format("one-way flip {} of brute 0", f));
+  std::vector<unsigned> init_scorings;
+  auto add_initial = [&](const SparseMap& map, unsigned scoring, std::string label) {
+    for (std::size_t c = 0; c < initial.size(); ++c)
+      if (initial[c] == map) {
+        init_scorings[c] |= scoring;
+        return;
+      }
+    initial.push_back(map);
+    init_scorings.push_back(scoring);
+    r.candidate_labels.push_back(std::move(label));
+  };
+  auto add_scoring = [&](const std::vector<ScoredMap>& brute, unsigned scoring, const std::string& name) {
+    for (std::size_t c = 0; c < brute.size(); ++c) add_initial(brute[c].map, scoring, fmt::format("{} {}", name, c));
+    // Symmetric flips of the best brute-force map (Section 4.9): they compete at the sparse resolution.
+    if (o.symmetry.enabled) {
+      const auto pairs = symmetric_pairs(*T, o.brute.num_extremities, o.symmetry);
+      const auto flips = flipped_maps(brute.front().map, pairs);
+      for (std::size_t f = 0; f < flips.size(); ++f)
+        add_initial(flips[f], scoring, f == 0 ? fmt::format("bilateral flip of {} 0", name) : fmt::format("one-way flip {} of {} 0", f, name));
     }
-  }
+  };
+  add_scoring(r.brute, 1u, "brute");
+  if (both_scores) add_scoring(r.brute_geodesic, 2u, "geodesic brute");
   r.times.brute = since(t0);
-  say(fmt::format("brute force: {} maps kept, best D_iso {:.3g}, {} flipped variants, {} spare extremities, extremities by {}{} ({:.3f} s)",
-                  r.brute.size(), r.brute.front().distortion, initial.size() - r.brute.size(), r.spare_extremities,
+  say(fmt::format("brute force: {} maps kept{}, best D_iso {:.3g}, {} initialisations, {} spare extremities, extremities by {}{} ({:.3f} s)",
+                  r.brute.size(), both_scores ? fmt::format(" by reodesics and {} by plain geodesics", r.brute_geodesic.size()) : "",
+                  r.brute.front().distortion, initial.size(), r.spare_extremities,
                   extremity_rule_name(r.extremity_rule),
                   r.ratio_filter ? ""
                   : topology_differs ? ", no ratio filter (the Euler characteristics differ)"
@@ -206,19 +227,31 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     (screen_mirrors && orientation_agreement(*S, *T, results[j].map) < o.finalist_min_orientation ? mirrored : screened_order)
         .push_back(j);
   screened_order.insert(screened_order.end(), mirrored.begin(), mirrored.end());
-  for (std::size_t j : screened_order) {
-    if (static_cast<int>(finalists.size()) >= std::max(1, o.select_refined)) break;
-    bool repeat = false;  // identical maps from different initialisations are refined once
-    for (std::size_t f : finalists) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
-    // Diverse finalists: the best map of each initialisation only, so that one wrong initialisation's
-    // triplets cannot fill every place.
-    if (o.diverse_finalists) {
+  // Each scoring of the brute force (stage 2) has its own `select_refined` places, filled from its
+  // own initialisations; a map that both would take is refined once.
+  const unsigned scorings = both_scores ? 2u : 1u;
+  for (unsigned scoring = 0; scoring < scorings; ++scoring) {
+    std::vector<std::size_t> taken;
+    std::fill(init_taken.begin(), init_taken.end(), 0);
+    for (std::size_t j : screened_order) {
+      if (static_cast<int>(taken.size()) >= std::max(1, o.select_refined)) break;
       const auto init = static_cast<std::size_t>(jobs[j].candidate);
-      if (init_taken[init] || results[j].map.size() < min_size) continue;
-      for (std::size_t f : finalists) repeat |= results[f].map == results[j].map;
-      if (!repeat) init_taken[init] = 1;
+      if (!(init_scorings[init] & (1u << scoring))) continue;
+      bool repeat = false;  // identical maps from different initialisations are refined once
+      for (std::size_t f : taken) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+      // Diverse finalists: the best map of each initialisation only, so that one wrong initialisation's
+      // triplets cannot fill every place.
+      if (o.diverse_finalists) {
+        if (init_taken[init] || results[j].map.size() < min_size) continue;
+        for (std::size_t f : taken) repeat |= results[f].map == results[j].map;
+        if (!repeat) init_taken[init] = 1;
+      }
+      if (repeat) continue;
+      taken.push_back(j);
+      bool known = false;
+      for (std::size_t f : finalists) known |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+      if (!known) finalists.push_back(j);
     }
-    if (!repeat) finalists.push_back(j);
   }
   struct Finalist {
     std::size_t job;
@@ -319,7 +352,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   DenseRun best_run;
   PolishResult best_polished;
   bool have_polished = false;
-  const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
+  const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), scorings * static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   PolishRowCache rows(*T);  // shared by every polishing run of this match
   // The twins and the orientation test are both flip alleviation: off with it (Table 2's ablation).
   if (o.polish.enabled && o.select_polished && o.orientation_check) {
@@ -484,6 +517,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
                                  options.target_name));
   MatchResult r = match_welded(ws.mesh, wt.mesh, options);
   for (ScoredMap& b : r.brute) to_input_indices(b.map, ws, wt);
+  for (ScoredMap& b : r.brute_geodesic) to_input_indices(b.map, ws, wt);
   to_input_indices(r.sparse.map, ws, wt);
   to_input_indices(r.sparse.triplet, ws, wt);
   for (SparseResult& x : r.sparse_candidates) {
@@ -532,6 +566,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"M", o.brute.num_extremities},
       {"c", o.brute.keep},
       {"spare_extremities", r.spare_extremities},
+      {"brute_scores", r.brute_geodesic.empty() ? "as configured" : "reodesics and plain geodesics"},
       {"extremity_rule", extremity_rule_name(r.extremity_rule)},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
@@ -556,6 +591,12 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
   nlohmann::json brute = nlohmann::json::array();
   for (const ScoredMap& b : r.brute) brute.push_back({{"pairs", pairs_json(b.map)}, {"D_iso", number_or_null(b.distortion)}});
   j["brute_force"] = brute;
+  if (!r.brute_geodesic.empty()) {
+    nlohmann::json geodesic = nlohmann::json::array();
+    for (const ScoredMap& b : r.brute_geodesic)
+      geodesic.push_back({{"pairs", pairs_json(b.map)}, {"D_iso", number_or_null(b.distortion)}});
+    j["brute_force_geodesic"] = geodesic;
+  }
   j["initialisations"] = r.candidate_labels;
   j["winner_initialisation"] = r.winner_candidate;
   nlohmann::json votes = nlohmann::json::array();

@@ -59,18 +59,23 @@ TEST(Reodesic, OnTheFlyPicksTheMostConsistentThroughVertex) {
 
 TEST(BruteForce, FindsThePlantedPermutation) {
   // The target is the source with its vertices shuffled: the best brute-force map must send every
-  // source extremity to (within a few edges of) the same body point on the target.
+  // source extremity to (within a few edges of) the same body point on the target, whether D_iso
+  // takes reodesics (the paper) or plain geodesics (MatchOptions::brute_score).
   const Mesh m = test::spiky_sphere(4);
   const std::vector<int> perm = test::random_permutation(m.num_vertices(), 7);
   const Mesh shuffled = test::permuted(m, perm);
   ShapeData S(m, {}), T(shuffled, {});
-  const std::vector<ScoredMap> maps = brute_force_maps(S, T, {});
-  ASSERT_FALSE(maps.empty());
-  for (const VertexMatch& x : maps.front().map) {
-    const int true_target_vertex = perm[static_cast<std::size_t>(x.target)];  // in source numbering
-    EXPECT_LT(S.g(x.source, true_target_vertex) / S.mean_edge, 1.5) << "extremity " << x.source;
+  for (const DistanceKind kind : {DistanceKind::Reodesic, DistanceKind::Geodesic}) {
+    BruteForceOptions options;
+    options.distance = kind;
+    const std::vector<ScoredMap> maps = brute_force_maps(S, T, options);
+    ASSERT_FALSE(maps.empty());
+    for (const VertexMatch& x : maps.front().map) {
+      const int true_target_vertex = perm[static_cast<std::size_t>(x.target)];  // in source numbering
+      EXPECT_LT(S.g(x.source, true_target_vertex) / S.mean_edge, 1.5) << "extremity " << x.source;
+    }
+    for (std::size_t k = 1; k < maps.size(); ++k) EXPECT_LE(maps[k - 1].distortion, maps[k].distortion);
   }
-  for (std::size_t k = 1; k < maps.size(); ++k) EXPECT_LE(maps[k - 1].distortion, maps[k].distortion);
 }
 
 TEST(Matcher, RigidlyMovedCopyComesBackNearlyExact) {
@@ -308,6 +313,24 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
 // hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
 // sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
+// TOPKIDS kid02 -> kid00: kid02's hand is glued to its hip, so its extremities are two feet, the
+// head, the chin and an elbow; only three correspond. Scored with reodesics alone (the paper),
+// none of the 12 kept brute-force maps holds those three (the feet go to the hands), and the map is
+// wrong (D_grd 56.4); scored with plain geodesics as well (the default), two of them do, and their
+// finalists polish to 1.97 edges against the wrong ones' 3.64 (NOTES.md section 33).
+TEST(Matcher, RealGluedKidNeedsTheGeodesicBruteForce) {
+  const auto p = real_pair("topkids", "kid02", "kid00", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/topkids";
+  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  EXPECT_EQ(r.brute_geodesic.size(), r.brute.size());
+  ASSERT_GE(r.winner_candidate, 0);
+  EXPECT_EQ(r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)].rfind("geodesic brute", 0), 0u)
+      << r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)];
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 8.0);
+}
+
 TEST(Matcher, RealCentaurMirrorFoldIsUndone) {
   const auto p = real_pair("tosca", "centaur0", "centaur1", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
@@ -435,12 +458,15 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
 TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   // Without spares every finalist of the tunnel pair is wrong (D_grd 32.7 before the twins); the
   // reflected twin of one of them is right (3.6, NOTES.md section 19; 2.95 with the dense refinement).
+  // All of this with the paper's brute force: with the plain-geodesic scoring as well (the default), a
+  // finalist is right without its twin (2.95; NOTES.md section 33).
   const TunnelPair p = tunnel_figure_pair();
   const Mesh &bent = p.bent, &tunnel = p.tunnel;
   const auto& truth = p.truth;
   MatchOptions o;
   o.extremities = ExtremityChoice::Farthest;  // the paper's extremities and ratio filter (see
   o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
+  o.brute_score = MatchOptions::BruteScore::Reodesic;
   const MatchResult r = match(tunnel, bent, o);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
   const EvalResult e = evaluate_map(bent, r.map, truth);
@@ -472,8 +498,9 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   EXPECT_LT(e.d_grd, 4.5);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_EQ(r.folds, 0);
-  MatchOptions paper_filter;
-  paper_filter.ratio_filter_under_noise = true;
+  MatchOptions paper_filter;  // the paper's filter and brute force (the plain-geodesic scoring finds
+  paper_filter.ratio_filter_under_noise = true;  // the right permutation: 1.1 % unmatched, no fold)
+  paper_filter.brute_score = MatchOptions::BruteScore::Reodesic;
   paper_filter.fold_guard = false;
   paper_filter.mirror_folds = false;
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
@@ -528,8 +555,9 @@ TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.d_grd, 5.0);
   EXPECT_LT(e.unmatched_share, 0.15);
-  MatchOptions paper;
-  paper.extremities = ExtremityChoice::Farthest;
+  MatchOptions paper;  // the paper's extremities and brute force (with the plain-geodesic scoring
+  paper.extremities = ExtremityChoice::Farthest;  // as well, the default, farthest points give 5.15)
+  paper.brute_score = MatchOptions::BruteScore::Reodesic;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, paper).map, p->truth).d_grd, 8.0);
 }
 

@@ -100,6 +100,20 @@ struct MatchOptions {
   // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
   // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
   bool select_by_geodesic_distortion = true;
+  // How the brute-force permutations are scored (Section 4.5). The paper's D_iso takes on-the-fly
+  // reodesics through each permutation's own first three matches. Where a glued limb moves an
+  // extremity (TOPKIDS kid02: a hand on the hip, so that an elbow and the chin become extremities and
+  // only feet and head correspond), that choice of through-vertex lets the wrong permutations fit
+  // best, and none of the c kept maps holds the three right matches; with plain geodesics two do.
+  // Under tunnels the reodesics are worth more (SCAPE with 3 tunnels: 21.8 against 31.3 by geodesics
+  // alone). Neither scoring is better on every pair, so by default (Both) the c best of each are
+  // initialisations, each scoring with its own `select_refined` finalists, and the selection by
+  // polished distortion chooses among all of them. Not in the paper; measured against Reodesic
+  // (mean D_grd): SHREC'19 13.65 -> 8.91, TOPKIDS 26.6 -> 22.1, FAUST 8.16 -> 6.97, SCAPE with 3
+  // tunnels 21.8 -> 28.0 (seed 1) and 35.4 -> 31.2 (seed 2); SCAPE, TOSCA and the remeshed sets keep
+  // their maps (NOTES.md section 33).
+  enum class BruteScore { Reodesic, Geodesic, Both, BothWhenTopologyDiffers };
+  BruteScore brute_score = BruteScore::Both;
   // Order the refined finalists by refined D_iso before the flip check (else keep the sparse ranking).
   bool order_finalists_by_refined_distortion = true;
   // Refine the winner triplet's targets before the dense filters use it (see the matcher's stage 5).
@@ -148,6 +162,7 @@ struct StageTimes {
 struct MatchResult {
   std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
+  std::vector<ScoredMap> brute_geodesic;  // with BruteScore::Both: the c best by plain-geodesic D_iso
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
