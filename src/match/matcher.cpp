@@ -566,7 +566,9 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"M", o.brute.num_extremities},
       {"c", o.brute.keep},
       {"spare_extremities", r.spare_extremities},
-      {"brute_scores", r.brute_geodesic.empty() ? "as configured" : "reodesics and plain geodesics"},
+      {"brute_score", !r.brute_geodesic.empty() ? "reodesics and geodesics"
+                      : !o.reodesics || o.brute_score == MatchOptions::BruteScore::Geodesic ? "geodesics"
+                                                                                            : "reodesics"},
       {"extremity_rule", extremity_rule_name(r.extremity_rule)},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},

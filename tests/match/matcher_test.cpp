@@ -323,6 +323,9 @@ TEST(Matcher, RealGluedKidNeedsTheGeodesicBruteForce) {
   if (!p) GTEST_SKIP() << "no ../shared/data/topkids";
   const MatchResult r = match(p->source, p->target, MatchOptions{});
   EXPECT_EQ(r.brute_geodesic.size(), r.brute.size());
+  const nlohmann::json report = match_report(r, MatchOptions{});
+  EXPECT_EQ(report.at("parameters").at("brute_score"), "reodesics and geodesics");
+  EXPECT_EQ(report.at("brute_force_geodesic").size(), r.brute_geodesic.size());
   ASSERT_GE(r.winner_candidate, 0);
   EXPECT_EQ(r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)].rfind("geodesic brute", 0), 0u)
       << r.candidate_labels[static_cast<std::size_t>(r.winner_candidate)];
