@@ -159,12 +159,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     init_scorings.push_back(scoring);
     r.candidate_labels.push_back(std::move(label));
   };
+  // Symmetric flips of the best brute-force map (Section 4.9): they compete at the sparse resolution.
+  const std::vector<std::array<int, 2>> symmetric =
+      o.symmetry.enabled ? symmetric_pairs(*T, o.brute.num_extremities, o.symmetry) : std::vector<std::array<int, 2>>{};
   auto add_scoring = [&](const std::vector<ScoredMap>& brute, unsigned scoring, const std::string& name) {
     for (std::size_t c = 0; c < brute.size(); ++c) add_initial(brute[c].map, scoring, fmt::format("{} {}", name, c));
-    // Symmetric flips of the best brute-force map (Section 4.9): they compete at the sparse resolution.
     if (o.symmetry.enabled) {
-      const auto pairs = symmetric_pairs(*T, o.brute.num_extremities, o.symmetry);
-      const auto flips = flipped_maps(brute.front().map, pairs);
+      const auto flips = flipped_maps(brute.front().map, symmetric);
       for (std::size_t f = 0; f < flips.size(); ++f)
         add_initial(flips[f], scoring, f == 0 ? fmt::format("bilateral flip of {} 0", name) : fmt::format("one-way flip {} of {} 0", f, name));
     }
