@@ -110,8 +110,8 @@ struct MatchOptions {
   // initialisations, each scoring with its own `select_refined` finalists, and the selection by
   // polished distortion chooses among all of them. Not in the paper; measured against Reodesic
   // (mean D_grd): SHREC'19 13.65 -> 8.91, TOPKIDS 26.6 -> 22.1, FAUST 8.16 -> 6.97, SCAPE with 3
-  // tunnels 21.8 -> 28.0 (seed 1) and 35.4 -> 31.2 (seed 2); SCAPE, TOSCA and the remeshed sets keep
-  // their maps (NOTES.md section 33).
+  // tunnels 21.8 -> 28.0, 35.4 -> 31.2 and 37.6 -> 37.2 (seeds 1-3); SCAPE, TOSCA and the remeshed
+  // sets keep their figures (NOTES.md section 33).
   enum class BruteScore { Reodesic, Geodesic, Both, BothWhenTopologyDiffers };
   BruteScore brute_score = BruteScore::Both;
   // Order the refined finalists by refined D_iso before the flip check (else keep the sparse ranking).
