@@ -310,9 +310,6 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   EXPECT_LT(eb.d_grd, 6.5);
 }
 
-// TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
-// hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
-// sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
 // TOPKIDS kid02 -> kid00: kid02's hand is glued to its hip, so its extremities are two feet, the
 // head, the chin and an elbow; only three correspond. Scored with reodesics alone (the paper),
 // none of the 12 kept brute-force maps holds those three (the feet go to the hands), and the map is
@@ -334,6 +331,9 @@ TEST(Matcher, RealGluedKidNeedsTheGeodesicBruteForce) {
   EXPECT_LT(e.d_grd, 8.0);
 }
 
+// TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
+// hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
+// sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
 TEST(Matcher, RealCentaurMirrorFoldIsUndone) {
   const auto p = real_pair("tosca", "centaur0", "centaur1", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";

@@ -162,7 +162,7 @@ struct StageTimes {
 struct MatchResult {
   std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
-  std::vector<ScoredMap> brute_geodesic;  // with BruteScore::Both: the c best by plain-geodesic D_iso
+  std::vector<ScoredMap> brute_geodesic;  // when both scorings run (brute_score): the c best by plain-geodesic D_iso
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
