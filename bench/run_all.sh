@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every set in ../shared/data through `reodesic bench`, then the ablation (the paper's Table 2) on scape,
 # scape with 3 tunnels and topkids. Per-pair CSVs, error-fraction curves (CSV + SVG) and the printed
-# tables go to OUT (default build/results). Takes about 75 minutes on 2 cores.
+# tables go to OUT (default build/results). Takes two hours or more on 2 cores, mostly the ablations.
 #   bench/run_all.sh [OUT] [sets...]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
