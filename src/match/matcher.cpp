@@ -231,6 +231,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // Each scoring of the brute force (stage 2) has its own `select_refined` places, filled from its
   // own initialisations; a map that both would take is refined once.
   const unsigned scorings = both_scores ? 2u : 1u;
+  auto holds = [&](const std::vector<std::size_t>& list, std::size_t j) {  // the same map from the same triplet
+    return std::any_of(list.begin(), list.end(), [&](std::size_t f) {
+      return results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+    });
+  };
   for (unsigned scoring = 0; scoring < scorings; ++scoring) {
     std::vector<std::size_t> taken;
     std::fill(init_taken.begin(), init_taken.end(), 0);
@@ -238,8 +243,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       if (static_cast<int>(taken.size()) >= std::max(1, o.select_refined)) break;
       const auto init = static_cast<std::size_t>(jobs[j].candidate);
       if (!(init_scorings[init] & (1u << scoring))) continue;
-      bool repeat = false;  // identical maps from different initialisations are refined once
-      for (std::size_t f : taken) repeat |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
+      bool repeat = holds(taken, j);  // identical maps from different initialisations are refined once
       // Diverse finalists: the best map of each initialisation only, so that one wrong initialisation's
       // triplets cannot fill every place.
       if (o.diverse_finalists) {
@@ -249,9 +253,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       }
       if (repeat) continue;
       taken.push_back(j);
-      bool known = false;
-      for (std::size_t f : finalists) known |= results[f].map == results[j].map && results[f].triplet == results[j].triplet;
-      if (!known) finalists.push_back(j);
+      if (!holds(finalists, j)) finalists.push_back(j);
     }
   }
   struct Finalist {
