@@ -317,7 +317,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"M = 7", {"-M", "7"}},
       {"N = 100", {"-N", "100"}},
       {"plain geodesics", {"--plain-geodesics"}},
-      {"paper's selection", {"--select-geodesic", "false", "--select-refined", "1", "--orientation-tries", "1", "--reflected-twins", "false"}},
+      {"paper's selection", {"--sparse-ranking", "reodesics", "--select-refined", "1", "--orientation-tries", "1", "--reflected-twins", "false"}},
       {"paper's dense map", {"--dense-heat", "--dense-rho", "0.95", "--dense-refine-anchors", "0"}},
       {"paper's extremities", {"--extremity-rule", "farthest"}},
       {"paper's brute force", {"--brute-score", "reodesics"}},

@@ -32,7 +32,9 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--refine-rounds", o.refine.rounds, "trim/recover/refine rounds")->capture_default_str()->check(CLI::Range(0, 100));
   app.add_option("--zeta", o.dense.zeta_fraction, "zeta as a fraction of the largest geodesic distance (paper: 0.1)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--select-refined", o.select_refined, "best sparse maps refined before the final choice by refined D_iso (1 = paper)")->capture_default_str()->check(CLI::Range(1, 10000));
-  app.add_option("--select-geodesic", o.select_by_geodesic_distortion, "rank sparse maps by plain-geodesic D_iso (false: by reodesic D_iso, the paper's)")->capture_default_str();
+  app.add_option("--sparse-ranking", o.sparse_ranking, "rank the sparse maps for the finalists' places by D_iso with reodesics (the paper's), plain geodesics, both (each its own places), or both where the Euler characteristics differ")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, MatchOptions::SparseRanking>{{"reodesics", MatchOptions::SparseRanking::Reodesic}, {"geodesics", MatchOptions::SparseRanking::Geodesic}, {"both", MatchOptions::SparseRanking::Both}, {"topology", MatchOptions::SparseRanking::BothWhenTopologyDiffers}}, CLI::ignore_case));
+  app.add_option("--reodesic-places", o.reodesic_ranking_places, "with both rankings: finalists' places of the reodesic ranking, per brute-force scoring")->capture_default_str()->check(CLI::Range(1, 10000));
   app.add_option("--brute-score", o.brute_score, "brute force scored by D_iso with: reodesics (the paper), geodesics, both (the c best of each, each with its own finalists), topology (both where the Euler characteristics differ, else reodesics)")
       ->capture_default_str()
       ->transform(CLI::CheckedTransformer(std::map<std::string, MatchOptions::BruteScore>{{"reodesics", MatchOptions::BruteScore::Reodesic}, {"geodesics", MatchOptions::BruteScore::Geodesic}, {"both", MatchOptions::BruteScore::Both}, {"topology", MatchOptions::BruteScore::BothWhenTopologyDiffers}}, CLI::ignore_case));

@@ -197,20 +197,37 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   });
   // Rank by D_iso (Section 4.6.1); maps too small to mean anything go last.
   const std::size_t min_size = static_cast<std::size_t>(std::min(o.min_sparse_matches, S->num_samples()));
-  std::vector<std::size_t> order;
+  std::vector<std::size_t> usable;
   for (std::size_t j = 0; j < results.size(); ++j)
-    if (results[j].map.size() >= 3) order.push_back(j);
-  if (order.empty()) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    const bool la = results[a].map.size() >= min_size, lb = results[b].map.size() >= min_size;
-    if (la != lb) return la;
-    if (o.select_by_geodesic_distortion) return results[a].geodesic_distortion < results[b].geodesic_distortion;
-    return results[a].distortion < results[b].distortion;
-  });
+    if (results[j].map.size() >= 3) usable.push_back(j);
+  if (usable.empty()) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
+  auto ranked = [&](bool geodesic) {
+    std::vector<std::size_t> order = usable;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const bool la = results[a].map.size() >= min_size, lb = results[b].map.size() >= min_size;
+      if (la != lb) return la;
+      if (geodesic) return results[a].geodesic_distortion < results[b].geodesic_distortion;
+      return results[a].distortion < results[b].distortion;
+    });
+    return order;
+  };
+  // One ranking or both (MatchOptions::sparse_ranking); the first is the one reported as "best".
+  using Ranking = MatchOptions::SparseRanking;
+  const bool both_rankings = o.sparse_ranking == Ranking::Both ||
+                             (o.sparse_ranking == Ranking::BothWhenTopologyDiffers && topology_differs);
+  // Each ranking with its bit in MatchResult::winner_rankings: 1 plain geodesics, 2 reodesics.
+  std::vector<std::vector<std::size_t>> orders{ranked(o.sparse_ranking != Ranking::Reodesic)};
+  std::vector<unsigned> ranking_bits{o.sparse_ranking != Ranking::Reodesic ? 1u : 2u};
+  if (both_rankings) {
+    orders.push_back(ranked(false));
+    ranking_bits.push_back(2u);
+  }
+  r.sparse_rankings = static_cast<int>(orders.size());
   for (const Job& job : jobs) r.sparse_candidate_init.push_back(job.candidate);
   r.times.sparse = since(t0);
-  say(fmt::format("sparse maps: {} triplets, best D_iso {:.3g} with {} matches ({:.2f} s)", jobs.size(),
-                  results[order.front()].distortion, results[order.front()].map.size(), r.times.sparse));
+  say(fmt::format("sparse maps: {} triplets, best D_iso {:.3g} with {} matches{} ({:.2f} s)", jobs.size(),
+                  results[orders.front().front()].distortion, results[orders.front().front()].map.size(),
+                  both_rankings ? ", ranked by plain-geodesic and by reodesic D_iso" : "", r.times.sparse));
 
   // Stage 4: trim, recover, refine (Section 4.6.2). At the sparse resolution D_iso is dominated by the
   // sampling offset between the two shapes' samples (up to half a sampling radius per match), which
@@ -223,24 +240,33 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   std::vector<char> init_taken(initial.size(), 0);
   // Mirror images are screened out first (finalist_min_orientation) and fill the places left after.
   const bool screen_mirrors = o.orientation_check && o.finalist_min_orientation > 0;
-  std::vector<std::size_t> screened_order, mirrored;
-  for (std::size_t j : order)
-    (screen_mirrors && orientation_agreement(*S, *T, results[j].map) < o.finalist_min_orientation ? mirrored : screened_order)
-        .push_back(j);
-  screened_order.insert(screened_order.end(), mirrored.begin(), mirrored.end());
-  // Each scoring of the brute force (stage 2) has its own `select_refined` places, filled from its
-  // own initialisations; a map that both would take is refined once.
+  std::vector<char> mirror(results.size(), 0);
+  if (screen_mirrors)
+    for (std::size_t j : usable) mirror[j] = orientation_agreement(*S, *T, results[j].map) < o.finalist_min_orientation;
+  std::vector<std::vector<std::size_t>> screened_orders;
+  for (const std::vector<std::size_t>& order : orders) {
+    std::vector<std::size_t> screened, mirrored;
+    for (std::size_t j : order) (mirror[j] ? mirrored : screened).push_back(j);
+    screened.insert(screened.end(), mirrored.begin(), mirrored.end());
+    screened_orders.push_back(std::move(screened));
+  }
   const unsigned scorings = both_scores ? 2u : 1u;
-  auto holds = [&](const std::vector<std::size_t>& list, std::size_t j) {  // the same map from the same triplet
-    return std::any_of(list.begin(), list.end(), [&](std::size_t f) {
-      return results[f].map == results[j].map && results[f].triplet == results[j].triplet;
-    });
+  auto same = [&](std::size_t f, std::size_t j) {  // the same map from the same triplet
+    return results[f].map == results[j].map && results[f].triplet == results[j].triplet;
   };
-  for (unsigned scoring = 0; scoring < scorings; ++scoring) {
+  auto holds = [&](const std::vector<std::size_t>& list, std::size_t j) {
+    return std::any_of(list.begin(), list.end(), [&](std::size_t f) { return same(f, j); });
+  };
+  // Each scoring of the brute force (stage 2) and each ranking of the sparse maps has its own places
+  // (`select_refined`; `reodesic_ranking_places` for the second ranking), filled from that scoring's
+  // initialisations in that ranking's order; a map that several would take is refined once.
+  std::vector<unsigned> finalist_rankings;  // which rankings gave each finalist a place
+  auto fill_places = [&](const std::vector<std::size_t>& screened_order, unsigned scoring, unsigned ranking_bit) {
+    const int places = std::max(1, both_rankings && ranking_bit == 2u ? o.reodesic_ranking_places : o.select_refined);
     std::vector<std::size_t> taken;
     std::fill(init_taken.begin(), init_taken.end(), 0);
     for (std::size_t j : screened_order) {
-      if (static_cast<int>(taken.size()) >= std::max(1, o.select_refined)) break;
+      if (static_cast<int>(taken.size()) >= places) break;
       const auto init = static_cast<std::size_t>(jobs[j].candidate);
       if (!(init_scorings[init] & (1u << scoring))) continue;
       bool repeat = holds(taken, j);  // identical maps from different initialisations are refined once
@@ -253,20 +279,30 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       }
       if (repeat) continue;
       taken.push_back(j);
-      if (!holds(finalists, j)) finalists.push_back(j);
+      const auto held = std::find_if(finalists.begin(), finalists.end(), [&](std::size_t f) { return same(f, j); });
+      if (held != finalists.end()) {
+        finalist_rankings[static_cast<std::size_t>(held - finalists.begin())] |= ranking_bit;
+      } else {
+        finalists.push_back(j);
+        finalist_rankings.push_back(ranking_bit);
+      }
     }
-  }
+  };
+  for (std::size_t k = 0; k < screened_orders.size(); ++k)
+    for (unsigned scoring = 0; scoring < scorings; ++scoring) fill_places(screened_orders[k], scoring, ranking_bits[k]);
   struct Finalist {
     std::size_t job;
     RefineResult refined;
     double score;
+    unsigned rankings;
   };
   std::vector<Finalist> refined_finalists;
-  for (std::size_t f : finalists) {
+  for (std::size_t k = 0; k < finalists.size(); ++k) {
+    const std::size_t f = finalists[k];
     RefineResult refined_f = trim_recover_refine(*S, *T, results[f], o.refine);
     const double score = isometric_distortion(*S, *T, refined_f.map, results[f].triplet, kind).total;
     results[f].refined_distortion = score;
-    refined_finalists.push_back({f, std::move(refined_f), score});
+    refined_finalists.push_back({f, std::move(refined_f), score, finalist_rankings[k]});
   }
   if (o.order_finalists_by_refined_distortion)
     std::stable_sort(refined_finalists.begin(), refined_finalists.end(),
@@ -355,7 +391,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   DenseRun best_run;
   PolishResult best_polished;
   bool have_polished = false;
-  const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), scorings * static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
+  const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), scorings * orders.size() * static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   PolishRowCache rows(*T);  // shared by every polishing run of this match
   // The twins and the orientation test are both flip alleviation: off with it (Table 2's ablation).
   if (o.polish.enabled && o.select_polished && o.orientation_check) {
@@ -485,6 +521,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.refined_distortion = winner.score;
   r.sparse = results[winner.job];
   r.winner_candidate = jobs[winner.job].candidate;
+  r.winner_rankings = winner.rankings;
   r.sparse_candidates = std::move(results);
   r.anchors = std::move(best_run.anchors);
   r.dense_triplet = std::move(best_run.triplet);
@@ -572,6 +609,9 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"brute_score", !r.brute_geodesic.empty() ? "reodesics and geodesics"
                       : !o.reodesics || o.brute_score == MatchOptions::BruteScore::Geodesic ? "geodesics"
                                                                                             : "reodesics"},
+      {"sparse_ranking", r.sparse_rankings > 1 ? "reodesics and geodesics"
+                         : o.sparse_ranking == MatchOptions::SparseRanking::Reodesic ? "reodesics"
+                                                                                    : "geodesics"},
       {"extremity_rule", extremity_rule_name(r.extremity_rule)},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
@@ -604,6 +644,12 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
   }
   j["initialisations"] = r.candidate_labels;
   j["winner_initialisation"] = r.winner_candidate;
+  {
+    std::vector<std::string> ranked_by;
+    if (r.winner_rankings & 1u) ranked_by.emplace_back("geodesics");
+    if (r.winner_rankings & 2u) ranked_by.emplace_back("reodesics");
+    j["winner_ranked_by"] = ranked_by;
+  }
   nlohmann::json votes = nlohmann::json::array();
   for (const VertexMatch& m : r.sparse.map) votes.push_back(m.vote);
   j["sparse"] = {{"pairs", pairs_json(r.sparse.map)},

@@ -331,6 +331,25 @@ TEST(Matcher, RealGluedKidNeedsTheGeodesicBruteForce) {
   EXPECT_LT(e.d_grd, 8.0);
 }
 
+// TOPKIDS kid01 -> kid00: all five AGD extremities correspond, but every kept brute-force map of both
+// scorings swaps the head with a hand. The one sparse map whose triplet is right is 40th by
+// plain-geodesic D_iso (the glue shortens the source's geodesics) and 2nd by reodesic D_iso, so only
+// the reodesic ranking, which the pair gets because its Euler characteristics differ, makes it a
+// finalist; it then polishes lowest (2.17 edges). Before: D_grd 57.3 (NOTES.md section 34).
+TEST(Matcher, RealGluedKidNeedsTheReodesicRanking) {
+  const auto p = real_pair("topkids", "kid01", "kid00", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/topkids";
+  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  EXPECT_EQ(r.sparse_rankings, 2);
+  EXPECT_EQ(r.winner_rankings, 2u) << "the winner's place should come from the reodesic ranking alone";
+  const nlohmann::json report = match_report(r, MatchOptions{});
+  EXPECT_EQ(report.at("parameters").at("sparse_ranking"), "reodesics and geodesics");
+  EXPECT_EQ(report.at("winner_ranked_by"), nlohmann::json::array({"reodesics"}));
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 8.0);
+}
+
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
 // hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
 // sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
@@ -501,9 +520,13 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   EXPECT_LT(e.d_grd, 4.5);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_EQ(r.folds, 0);
-  MatchOptions paper_filter;  // the paper's filter and brute force (the plain-geodesic scoring finds
-  paper_filter.ratio_filter_under_noise = true;  // the right permutation: 1.1 % unmatched, no fold)
+  // The paper's filter and brute force, and the finalists ranked by plain geodesics alone: the
+  // plain-geodesic scoring finds the right permutation (1.1 % unmatched, no fold), and so does the
+  // reodesic ranking (no fold, 8.1 % unmatched; NOTES.md section 34).
+  MatchOptions paper_filter;
+  paper_filter.ratio_filter_under_noise = true;
   paper_filter.brute_score = MatchOptions::BruteScore::Reodesic;
+  paper_filter.sparse_ranking = MatchOptions::SparseRanking::Geodesic;
   paper_filter.fold_guard = false;
   paper_filter.mirror_folds = false;
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);

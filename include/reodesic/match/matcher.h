@@ -97,9 +97,23 @@ struct MatchOptions {
   // M = 7: its 50 best sparse maps by D_iso are mirror images (orientation 0.09-0.22) and all six
   // finalists were, against 0.80-0.90 for the right ones (NOTES.md section 29).
   double finalist_min_orientation = 0.3;
-  // Rank the sparse maps by D_iso with plain geodesics instead of on-the-fly reodesics through their
-  // own triplet (which lets a wrong triplet pick, for each pair, whichever through-vertex fits best).
-  bool select_by_geodesic_distortion = true;
+  // How the sparse maps are ranked for the finalists' places (Section 4.6.1: by D_iso). The paper's
+  // D_iso takes on-the-fly reodesics through each map's own triplet, which lets a wrong triplet pick,
+  // for each pair, whichever through-vertex fits best; on clean pairs plain geodesics rank better
+  // (session 1). Where the Euler characteristics differ (a glued limb), the plain geodesics run
+  // through the glue, and a right map can rank far down (TOPKIDS kid01 -> kid00: its one right-triplet
+  // map is 2nd by reodesics and 40th by plain geodesics, so no finalist was right and the map swapped
+  // the head with a hand, D_grd 57.3). So there (BothWhenTopologyDiffers, the default) the reodesic
+  // ranking gets `reodesic_ranking_places` finalists' places of its own per brute-force scoring,
+  // beside the `select_refined` of the plain-geodesic one, and the polished selection chooses among
+  // all of them. Not in the paper; mean D_grd against Geodesic (NOTES.md section 34): TOPKIDS 22.05
+  // -> 17.80 (kid01 57.3 -> 6.1, kid13 42.8 -> 36.0, kid14 26.8 -> 21.1; with 1 / 3 / 6 places 21.11 /
+  // 17.89 / 18.36), SCAPE with 3 tunnels 28.02 and shortcut 2.64 -> 2.59. Both everywhere (6 places)
+  // would change the clean sets too: SCAPE 18.21 -> 14.84 but FAUST 6.97 -> 12.04, TOSCA 7.46 ->
+  // 14.09, SHREC'19 8.91 -> 11.37, so the clean pairs keep Geodesic.
+  enum class SparseRanking { Reodesic, Geodesic, Both, BothWhenTopologyDiffers };
+  SparseRanking sparse_ranking = SparseRanking::BothWhenTopologyDiffers;
+  int reodesic_ranking_places = 2;
   // How the brute-force permutations are scored (Section 4.5). The paper's D_iso takes on-the-fly
   // reodesics through each permutation's own first three matches. Where a glued limb moves an
   // extremity (TOPKIDS kid02: a hand on the hip, so that an elbow and the chin become extremities and
@@ -168,6 +182,8 @@ struct MatchResult {
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
   double orientation_threshold = 0.5;   // the flip check's threshold as used for this pair
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
+  int sparse_rankings = 1;              // 2 where the finalists came from both rankings of the sparse maps
+  unsigned winner_rankings = 0;         // the rankings that gave the winner its place: 1 plain geodesics, 2 reodesics
   int winner_candidate = -1;            // which initialisation produced the sparse map
   std::vector<SparseResult> sparse_candidates;  // every (initialisation, triplet) run, in job order
   std::vector<int> sparse_candidate_init;       // the initialisation of each candidate
