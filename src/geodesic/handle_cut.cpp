@@ -1,5 +1,5 @@
-// Thin non-separating rings cut out of the edge graph, thinnest first (handle_cut.h; not in the paper,
-// NOTES.md section 36).
+// Thin non-separating rings, cut where they bring the geodesics closest to the clean shape's
+// (handle_cut.h; not in the paper, NOTES.md section 36).
 #include "reodesic/geodesic/handle_cut.h"
 
 #include <algorithm>
@@ -9,11 +9,11 @@
 #include <map>
 #include <queue>
 
-#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "reodesic/geodesic/dijkstra.h"
+#include "reodesic/sampling/farthest_point.h"
 
 namespace reodesic {
 namespace {
@@ -259,28 +259,6 @@ std::vector<Edge> ring_cut(const Mesh& mesh, const EdgeGraph& graph, const Verte
           s.label[static_cast<std::size_t>(v)] != s.label[static_cast<std::size_t>(w)])
         edges.push_back({v, w});
     }
-  // An outer neighbour of ball vertices of two sides would bridge the split: it keeps the side of the
-  // ball vertex it is nearest to, its edges to the other side go.
-  for (int v : members)
-    for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
-      const int w = graph.neighbors[static_cast<std::size_t>(e)];
-      if (s.in_ball[static_cast<std::size_t>(w)] == s.ball_stamp) continue;
-      int side = -1, from = -1;
-      double nearest = kUnreachable;
-      for (int k = graph.offsets[static_cast<std::size_t>(w)]; k < graph.offsets[static_cast<std::size_t>(w) + 1]; ++k) {
-        const int u = graph.neighbors[static_cast<std::size_t>(k)];
-        if (s.in_ball[static_cast<std::size_t>(u)] != s.ball_stamp) continue;
-        const double d = s.dist[static_cast<std::size_t>(u)] + graph.lengths[static_cast<std::size_t>(k)];
-        if (d < nearest || (d == nearest && u < from)) {
-          nearest = d;
-          from = u;
-          side = s.label[static_cast<std::size_t>(u)];
-        }
-      }
-      if (s.label[static_cast<std::size_t>(v)] != side) edges.push_back(undirected(v, w));
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   for (int v : members) {
     s.dist[static_cast<std::size_t>(v)] = kUnreachable;
     s.label[static_cast<std::size_t>(v)] = -1;
@@ -326,6 +304,53 @@ bool is_connected(const EdgeGraph& graph) {
 }
 
 }  // namespace
+
+DistanceProfile distance_profile(const Mesh& mesh, const EdgeGraph& graph, const Eigen::VectorXd& mass,
+                                 const HandleCutOptions& options, double range) {
+  // Farthest-point sources from the vertex farthest (in space) from the centroid: the same rule on
+  // both shapes, so their profiles differ only by the shapes.
+  const Eigen::RowVector3d centroid = mesh.V.colwise().mean();
+  int seed = 0;
+  (mesh.V.rowwise() - centroid).rowwise().squaredNorm().maxCoeff(&seed);
+  SamplingOptions sampling;
+  sampling.num_samples = std::min(options.profile_samples, graph.num_vertices());
+  sampling.seed_vertex = seed;
+  const GeodesicTable table = farthest_point_sampling(graph, sampling);
+  if (range <= 0) {
+    double largest = 0;
+    for (Eigen::Index i = 0; i < table.dist.size(); ++i)
+      if (std::isfinite(table.dist.data()[i])) largest = std::max(largest, table.dist.data()[i]);
+    range = 1.5 * largest;
+  }
+  DistanceProfile p;
+  p.range = range;
+  const int bins = std::max(8, options.profile_bins);
+  std::vector<double> histogram(static_cast<std::size_t>(bins), 0.0);
+  double total = 0;
+  for (int r = 0; r < table.num_sources(); ++r)
+    for (int v = 0; v < graph.num_vertices(); ++v) {
+      const double d = table.dist(r, v);
+      if (!std::isfinite(d)) continue;
+      const int b = std::clamp(static_cast<int>(d / range * bins), 0, bins - 1);
+      histogram[static_cast<std::size_t>(b)] += mass[v];
+      total += mass[v];
+    }
+  p.cdf.resize(histogram.size());
+  double running = 0;
+  for (std::size_t b = 0; b < histogram.size(); ++b) {
+    running += histogram[b];
+    p.cdf[b] = total > 0 ? running / total : 0;
+  }
+  return p;
+}
+
+double profile_distance(const DistanceProfile& a, const DistanceProfile& b) {
+  const std::size_t n = std::min(a.cdf.size(), b.cdf.size());
+  if (n == 0) return 0;
+  double area = 0;
+  for (std::size_t i = 0; i < n; ++i) area += std::abs(a.cdf[i] - b.cdf[i]);
+  return area * a.range / static_cast<double>(n);
+}
 
 EdgeGraph without_edges(const EdgeGraph& graph, const std::vector<std::pair<int, int>>& edges) {
   std::vector<Edge> gone;
@@ -420,20 +445,32 @@ std::vector<HandleRing> handle_rings(const Mesh& mesh, const EdgeGraph& graph, c
   return rings;
 }
 
-HandleCut cut_handles(const Mesh& noisy, const EdgeGraph& graph, int count, const HandleCutOptions& options) {
+HandleCut cut_handles(const Mesh& noisy, const EdgeGraph& graph, const Eigen::VectorXd& mass,
+                      const DistanceProfile& clean_profile, int count, const HandleCutOptions& options) {
   HandleCut out;
   if (count <= 0) return out;
-  const std::vector<HandleRing> rings = handle_rings(noisy, graph, options);
+  std::vector<HandleRing> rings = handle_rings(noisy, graph, options);
   out.candidates = static_cast<int>(rings.size());
   EdgeGraph current = graph;
-  for (const HandleRing& ring : rings) {
-    if (static_cast<int>(out.rings.size()) >= count) break;
-    EdgeGraph cut = without_edges(current, ring.edges);
-    // A ring homologous to a handle already cut separates the shape now: it is that handle's.
-    if (!is_connected(cut)) continue;
-    current = std::move(cut);
-    out.edges.insert(out.edges.end(), ring.edges.begin(), ring.edges.end());
-    out.rings.push_back(ring);
+  const double uncut = profile_distance(distance_profile(noisy, current, mass, options, clean_profile.range), clean_profile);
+  out.distances.push_back(uncut);
+  std::vector<char> used(rings.size(), 0);
+  for (int step = 0; step < count; ++step) {
+    std::vector<double> score(rings.size(), std::numeric_limits<double>::infinity());
+    tbb::parallel_for(std::size_t{0}, rings.size(), [&](std::size_t i) {
+      if (used[i]) return;
+      const EdgeGraph cut = without_edges(current, rings[i].edges);
+      if (!is_connected(cut)) return;  // homologous to a handle already cut: it would separate now
+      score[i] = profile_distance(distance_profile(noisy, cut, mass, options, clean_profile.range), clean_profile);
+    });
+    const auto best = std::min_element(score.begin(), score.end());
+    if (best == score.end() || !(*best < out.distances.back() - options.min_gain * uncut)) break;
+    const std::size_t i = static_cast<std::size_t>(best - score.begin());
+    used[i] = 1;
+    current = without_edges(current, rings[i].edges);
+    out.edges.insert(out.edges.end(), rings[i].edges.begin(), rings[i].edges.end());
+    out.rings.push_back(rings[i]);
+    out.distances.push_back(*best);
   }
   return out;
 }

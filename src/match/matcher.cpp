@@ -15,6 +15,7 @@
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/normalize.h"
 #include "reodesic/geometry/weld.h"
+#include "reodesic/spectral/laplacian.h"
 #include "reodesic/match/chirality.h"
 
 namespace reodesic {
@@ -90,18 +91,18 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     const auto t_cut = Clock::now();
     const bool source_noisier = chi_s < chi_t;
     const Mesh& noisy_in = source_noisier ? source : target;
-    const Mesh noisy = normalize_unit_area(noisy_in).mesh;
-    const EdgeGraph noisy_graph = build_edge_graph(noisy);
+    const Mesh& clean_in = source_noisier ? target : source;
+    const Mesh noisy = normalize_unit_area(noisy_in).mesh, clean = normalize_unit_area(clean_in).mesh;
+    const EdgeGraph noisy_graph = build_edge_graph(noisy), clean_graph = build_edge_graph(clean);
+    const DistanceProfile clean_profile = distance_profile(clean, clean_graph, lumped_mass(clean), o.handle_cut);
     r.cut_side = source_noisier ? 1 : 2;
     r.handles_asked = std::max(1, std::abs(chi_s - chi_t) / 2);
-    r.handle_cut = cut_handles(noisy, noisy_graph, r.handles_asked, o.handle_cut);
+    r.handle_cut = cut_handles(noisy, noisy_graph, lumped_mass(noisy), clean_profile, r.handles_asked, o.handle_cut);
     (source_noisier ? cut_s : cut_t) = r.handle_cut.edges;
     r.times.handle_cut = since(t_cut);
-    std::vector<std::string> radii;
-    for (const HandleRing& ring : r.handle_cut.rings) radii.push_back(fmt::format("{:.0f}", ring.radius / noisy_graph.mean_edge_length()));
-    say(fmt::format("handles: {} of {} cut out of the {}'s geodesics ({} rings found; radii {} mean edge lengths) ({:.2f} s)",
+    say(fmt::format("handles: {} of {} cut on the {} ({} rings found; distance profiles {}) ({:.2f} s)",
                     r.handle_cut.rings.size(), r.handles_asked, source_noisier ? "source" : "target",
-                    r.handle_cut.candidates, fmt::join(radii, ", "), r.times.handle_cut));
+                    r.handle_cut.candidates, fmt::join(r.handle_cut.distances, " -> "), r.times.handle_cut));
     if (o.cut_handles_homeomorphic && static_cast<int>(r.handle_cut.rings.size()) == r.handles_asked) {
       topology_differs = false;
       homeomorphic = info_s.boundary_loops == info_t.boundary_loops;
@@ -736,7 +737,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
     j["handle_cut"] = {{"shape", r.cut_side == 1 ? "source" : "target"},
                        {"handles_asked", r.handles_asked},
                        {"rings_found", r.handle_cut.candidates},
-                       {"cuts", rings}};
+                       {"cuts", rings},
+                       {"profile_distances", r.handle_cut.distances}};
   }
   j["times"] = {{"handle_cut", r.times.handle_cut}, {"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},

@@ -82,9 +82,9 @@ struct MatchOptions {
   // on one shape only; switching off the dense one alone gives 30.3 on SCAPE with tunnels.
   bool ratio_filter_under_noise = false;
   // Where the Euler characteristics differ, cut as many of the noisier shape's handles out of its
-  // geodesic graph as the genus differs by (handle_cut.h), thinnest first. Not in the paper: its
-  // reodesics route round the noise, the cuts remove it from every distance. Off by default: the
-  // thinnest rings are often not the noise's (NOTES.md section 36).
+  // geodesic graph as the genus differs by (handle_cut.h), each where it brings the shape's distance
+  // distribution closest to the other shape's. Not in the paper: its reodesics route round the noise,
+  // the cuts remove it from every distance. Off by default (NOTES.md section 36).
   bool cut_handles = false;
   // When every missing handle was cut, the pair is treated as homeomorphic (the clean sets' extremities,
   // ratio filter, flip threshold and rankings).
