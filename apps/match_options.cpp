@@ -58,8 +58,6 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");
   app.add_option("--ratio-filter-under-noise", o.ratio_filter_under_noise, "keep the ratio filter (Eq. 11) when the Euler characteristics or the boundary loops differ (the paper; off by default there, on elsewhere)")->capture_default_str();
-  app.add_option("--cut-handles", o.cut_handles, "where the Euler characteristics differ, cut the noisier shape's handles (tunnels, glue) out of its geodesics, each where the distance distribution comes closest to the other shape's (not in the paper)")->capture_default_str();
-  app.add_option("--cut-handles-homeomorphic", o.cut_handles_homeomorphic, "once every missing handle is cut, treat the pair as homeomorphic (the clean pairs' extremities, ratio filter and flip threshold)")->capture_default_str();
   app.add_flag("--no-hks-filter", f.no_hks_filter, "ablation: no HKS descriptor filter (Section 4.8)");
   app.add_flag("--no-polish", f.no_polish, "no polishing of the samples before the dense map (the paper has none)");
   app.add_flag("--no-consistency", f.no_consistency, "ablation: no consistency filter in the dense map (Section 4.8)");

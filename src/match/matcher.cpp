@@ -7,15 +7,12 @@
 #include <optional>
 
 #include <fmt/core.h>
-#include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
-#include "reodesic/geometry/normalize.h"
 #include "reodesic/geometry/weld.h"
-#include "reodesic/spectral/laplacian.h"
 #include "reodesic/match/chirality.h"
 
 namespace reodesic {
@@ -83,31 +80,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // A handle (tunnel, glue) changes the Euler characteristic: the extremities' rule and the spares
   // follow it. A hole more or less (TOPKIDS kid10: two boundary loops against kid00's three, the same
   // Euler characteristic) breaks the premise of Eq. (11) as well: geodesics detour round it.
-  bool topology_differs = chi_s != chi_t;
-  bool homeomorphic = !topology_differs && info_s.boundary_loops == info_t.boundary_loops;
-  std::vector<std::pair<int, int>> cut_s, cut_t;  // edges out of each shape's geodesic graph
-  if (o.cut_handles && topology_differs) {
-    // Stage 0 (not in the paper): the noisier shape's handles cut out of its geodesics (handle_cut.h).
-    const auto t_cut = Clock::now();
-    const bool source_noisier = chi_s < chi_t;
-    const Mesh& noisy_in = source_noisier ? source : target;
-    const Mesh& clean_in = source_noisier ? target : source;
-    const Mesh noisy = normalize_unit_area(noisy_in).mesh, clean = normalize_unit_area(clean_in).mesh;
-    const EdgeGraph noisy_graph = build_edge_graph(noisy), clean_graph = build_edge_graph(clean);
-    const DistanceProfile clean_profile = distance_profile(clean, clean_graph, lumped_mass(clean), o.handle_cut);
-    r.cut_side = source_noisier ? 1 : 2;
-    r.handles_asked = std::max(1, std::abs(chi_s - chi_t) / 2);
-    r.handle_cut = cut_handles(noisy, noisy_graph, lumped_mass(noisy), clean_profile, r.handles_asked, o.handle_cut);
-    (source_noisier ? cut_s : cut_t) = r.handle_cut.edges;
-    r.times.handle_cut = since(t_cut);
-    say(fmt::format("handles: {} of {} cut on the {} ({} rings found; distance profiles {}) ({:.2f} s)",
-                    r.handle_cut.rings.size(), r.handles_asked, source_noisier ? "source" : "target",
-                    r.handle_cut.candidates, fmt::join(r.handle_cut.distances, " -> "), r.times.handle_cut));
-    if (o.cut_handles_homeomorphic && static_cast<int>(r.handle_cut.rings.size()) == r.handles_asked) {
-      topology_differs = false;
-      homeomorphic = info_s.boundary_loops == info_t.boundary_loops;
-    }
-  }
+  const bool topology_differs = chi_s != chi_t;
+  const bool homeomorphic = !topology_differs && info_s.boundary_loops == info_t.boundary_loops;
   o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
   const long per_sample = std::min(source.num_vertices(), target.num_vertices()) / std::max(1, o.shape.num_samples);
   const bool fine = o.snap_vertices_per_sample > 0 && per_sample >= o.snap_vertices_per_sample;
@@ -129,19 +103,16 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.ratio_filter = o.sparse.filter.reodesic_filter;
   std::unique_ptr<ShapeData> S, T;
   // A shape the method cannot serve (fewer vertices than samples, no area) is named in the error.
-  auto prepare = [&](const Mesh& mesh, const std::vector<std::pair<int, int>>& cut, const std::string& name) {
+  auto prepare = [&](const Mesh& mesh, const std::string& name) {
     try {
-      ShapeOptions shape = o.shape;
-      shape.removed_edges = cut;
-      return std::make_unique<ShapeData>(mesh, shape);
+      return std::make_unique<ShapeData>(mesh, o.shape);
     } catch (const InvalidInputError& e) {
       throw InvalidInputError(name + ": " + e.what());
     } catch (const SolverError& e) {
       throw SolverError(name + ": " + e.what());
     }
   };
-  tbb::parallel_invoke([&] { S = prepare(source, cut_s, o.source_name); },
-                       [&] { T = prepare(target, cut_t, o.target_name); });
+  tbb::parallel_invoke([&] { S = prepare(source, o.source_name); }, [&] { T = prepare(target, o.target_name); });
   r.heat_times = shared_heat_times(*S, *T, o.heat);
   S->set_heat_times(r.heat_times);
   T->set_heat_times(r.heat_times);
@@ -598,14 +569,6 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   to_input_indices(r.dense_triplet, ws, wt);
   to_input_indices(r.anchors, ws, wt);
   to_input_indices(r.polished.map, ws, wt);
-  if (r.cut_side != 0) {
-    const auto& weld = r.cut_side == 1 ? ws : wt;
-    for (HandleRing& ring : r.handle_cut.rings) {
-      ring.center = weld.representative[static_cast<std::size_t>(ring.center)];
-      ring.edges.clear();  // welded indices; HandleCut::edges too
-    }
-    r.handle_cut.edges.clear();
-  }
   // Every input vertex takes its welded vertex's image (a seam's copies map alike).
   std::vector<int> map(static_cast<std::size_t>(source.num_vertices()), -1);
   int unmatched = 0;
@@ -656,7 +619,6 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"ratio_slack_edges", o.sparse.filter.ratio_slack_edges},
       {"hks_tolerance", o.sparse.filter.hks_tolerance},
       {"reodesic_filter", r.ratio_filter},
-      {"cut_handles", o.cut_handles},
       {"hks_filter", o.sparse.filter.hks_filter},
       {"reodesics", o.reodesics},
       {"refinement", o.refine.enabled},
@@ -730,17 +692,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"orientation_agreement", r.orientation},
                 {"orientation_agreement_before_polish", r.orientation_before_polish},
                 {"reflected_twin", r.twin}};
-  if (r.cut_side != 0) {
-    nlohmann::json rings = nlohmann::json::array();
-    for (const HandleRing& ring : r.handle_cut.rings)
-      rings.push_back({{"center", ring.center}, {"radius", ring.radius}});
-    j["handle_cut"] = {{"shape", r.cut_side == 1 ? "source" : "target"},
-                       {"handles_asked", r.handles_asked},
-                       {"rings_found", r.handle_cut.candidates},
-                       {"cuts", rings},
-                       {"profile_distances", r.handle_cut.distances}};
-  }
-  j["times"] = {{"handle_cut", r.times.handle_cut}, {"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
+  j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};
   return j;

@@ -9,7 +9,6 @@
 #include <tbb/parallel_for.h>
 
 #include "reodesic/core/errors.h"
-#include "reodesic/geodesic/handle_cut.h"
 #include "reodesic/geometry/normalize.h"
 #include "reodesic/geometry/orient.h"
 #include "reodesic/spectral/laplacian.h"
@@ -117,8 +116,6 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     graph = build_edge_graph(mesh);
   }
   mean_edge = graph.mean_edge_length();
-  // Handles cut out of the geodesics (handle_cut.h): Dijkstra no longer crosses these edges.
-  if (!options.removed_edges.empty()) graph = without_edges(graph, options.removed_edges);
   const Eigen::SparseMatrix<double> L = cotan_laplacian(mesh);
   mass = lumped_mass(mesh);
   normals = Eigen::MatrixXd::Zero(mesh.num_vertices(), 3);

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "reodesic/core/mesh.h"
-#include "reodesic/geodesic/handle_cut.h"
 #include "reodesic/match/brute_force.h"
 #include "reodesic/match/dense_map.h"
 #include "reodesic/match/polish.h"
@@ -81,15 +80,6 @@ struct MatchOptions {
   // The dense stage's filter bounds plain geodesic distances to the triplet, which a tunnel shortens
   // on one shape only; switching off the dense one alone gives 30.3 on SCAPE with tunnels.
   bool ratio_filter_under_noise = false;
-  // Where the Euler characteristics differ, cut as many of the noisier shape's handles out of its
-  // geodesic graph as the genus differs by (handle_cut.h), each where it brings the shape's distance
-  // distribution closest to the other shape's. Not in the paper: its reodesics route round the noise,
-  // the cuts remove it from every distance. Off by default (NOTES.md section 36).
-  bool cut_handles = false;
-  // When every missing handle was cut, the pair is treated as homeomorphic (the clean sets' extremities,
-  // ratio filter, flip threshold and rankings).
-  bool cut_handles_homeomorphic = true;
-  HandleCutOptions handle_cut;
   int spare_count = 2;            // how many spare extremities when they are used
   bool spare_noisy_side_only = false;  // WhenTopologyDiffers: spares from the lower-Euler-characteristic shape only
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
@@ -180,7 +170,6 @@ struct MatchOptions {
 };
 
 struct StageTimes {
-  double handle_cut = 0;
   double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, dense = 0, total = 0;
 };
 
@@ -192,12 +181,6 @@ struct MatchResult {
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
   double orientation_threshold = 0.5;   // the flip check's threshold as used for this pair
-  // Handles cut out of the noisier shape's geodesics (MatchOptions::cut_handles): which shape (0 none,
-  // 1 source, 2 target), the handles asked for, the cuts with their centre vertices, and the profile
-  // distances (before, then after each cut).
-  int cut_side = 0;
-  int handles_asked = 0;
-  HandleCut handle_cut;
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int sparse_rankings = 1;              // 2 where the finalists came from both rankings of the sparse maps
   unsigned winner_rankings = 0;         // the rankings that gave the winner its place: 1 plain geodesics, 2 reodesics

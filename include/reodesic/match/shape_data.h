@@ -6,7 +6,6 @@
 #include <map>
 #include <memory>
 #include <span>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,9 +33,6 @@ struct ShapeOptions {
   int num_extremities = 5;      // how many AGD maxima lead the samples (the matcher sets M plus spares)
   double extremity_radius = 1.0;  // a maximum beats every vertex within this many sampling radii
   double snap_radius = 1.0;       // FarthestSnapped: how far (sampling radii) an extremity may move
-  // Edges taken out of the geodesic graph (the cuts of handle_cut.h; vertex pairs of the input mesh).
-  // The Laplacian and the normals keep them.
-  std::vector<std::pair<int, int>> removed_edges;
 };
 
 struct ShapeTimes {
