@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "reodesic/core/errors.h"
 #include "reodesic/spectral/spectrum.h"
 
@@ -84,7 +88,8 @@ class PathVectors {
       throw Error("internal: heat vectors need the sample paths built after ShapeData::set_heat_times");
     const int T = heat ? static_cast<int>(shape.heat_times.size()) : 1;
     D_ = 5 * T;
-    data_.assign(static_cast<std::size_t>(N_) * N_ * U_ * D_, 0.0f);
+    stride_ = (D_ + 3) / 4 * 4;  // zero-padded to whole SSE registers (linf() below)
+    data_.assign(static_cast<std::size_t>(N_) * N_ * U_ * stride_, 0.0f);
     for (int i = 0; i < N_; ++i)
       for (int l = 0; l < N_; ++l) {
         if (i == l || !wanted_pair[static_cast<std::size_t>(i) * N_ + l]) continue;
@@ -107,16 +112,37 @@ class PathVectors {
         }
       }
   }
-  float* at(int i, int l, int u) { return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * D_]; }
+  float* at(int i, int l, int u) { return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * stride_]; }
   const float* at(int i, int l, int u) const {
-    return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * D_];
+    return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * stride_];
   }
   int dim() const { return D_; }
+  int stride() const { return stride_; }  // floats from one vector to the next (D_ and zeros)
 
  private:
-  int N_, U_, D_ = 0;
+  int N_, U_, D_ = 0, stride_ = 0;
   std::vector<float> data_;
 };
+
+// ||a - b||_inf over `stride` floats (a multiple of 4; the padding is zero in both, so it adds nothing).
+// The maximum is exact whatever the order, so the SSE form returns the scalar loop's value bit for bit
+// and the sparse maps do not depend on it. It is the sparse stage's inner loop: about 40 % of a TOPKIDS
+// pair's time, where the ratio filter is off and far more target paths are compared.
+inline float linf(const float* a, const float* b, int stride) {
+#if defined(__SSE2__)
+  const __m128 sign = _mm_set1_ps(-0.0f);
+  __m128 m = _mm_setzero_ps();
+  for (int d = 0; d < stride; d += 4)
+    m = _mm_max_ps(m, _mm_andnot_ps(sign, _mm_sub_ps(_mm_loadu_ps(a + d), _mm_loadu_ps(b + d))));
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm_cvtss_f32(m);
+#else
+  float out = 0;
+  for (int d = 0; d < stride; ++d) out = std::max(out, std::abs(a[d] - b[d]));
+  return out;
+#endif
+}
 
 }  // namespace
 
@@ -152,7 +178,7 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
       wanted_t[static_cast<std::size_t>(j) * N + m] = j != m && target_used[static_cast<std::size_t>(j)] && target_used[static_cast<std::size_t>(m)];
   const PathVectors HS(S, PS, rows_s, wanted_s, options.heat_vectors);
   const PathVectors HT(T, PT, rows_t, wanted_t, options.heat_vectors);
-  const int D = HS.dim();
+  const int stride = HS.stride();
 
   // Algorithm 1: the least dissimilar target path for each source path, fuzzy votes at its endpoints.
   std::vector<double> votes(static_cast<std::size_t>(N) * N, 0.0);
@@ -165,13 +191,8 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
         for (int m : compatible[static_cast<std::size_t>(l)]) {
           if (j == m || !PT.path(j, m)) continue;
           double sum = 0;
-          for (int u = 0; u < U && sum < best; ++u) {
-            const float* hp = HS.at(i, l, u);
-            const float* hq = HT.at(j, m, u);
-            float linf = 0;
-            for (int d = 0; d < D; ++d) linf = std::max(linf, std::abs(hp[d] - hq[d]));
-            sum += linf;  // ||h_pu - h_qu||_inf (Section 4.6)
-          }
+          for (int u = 0; u < U && sum < best; ++u)
+            sum += linf(HS.at(i, l, u), HT.at(j, m, u), stride);  // ||h_pu - h_qu||_inf (Section 4.6)
           if (sum < best) {
             best = sum;
             best_j = j;
