@@ -116,7 +116,6 @@ class PathVectors {
   const float* at(int i, int l, int u) const {
     return &data_[((static_cast<std::size_t>(i) * N_ + l) * U_ + u) * stride_];
   }
-  int dim() const { return D_; }
   int stride() const { return stride_; }  // floats from one vector to the next (D_ and zeros)
 
  private:
@@ -133,7 +132,8 @@ inline float linf(const float* a, const float* b, int stride) {
   const __m128 sign = _mm_set1_ps(-0.0f);
   __m128 m = _mm_setzero_ps();
   for (int d = 0; d < stride; d += 4)
-    m = _mm_max_ps(m, _mm_andnot_ps(sign, _mm_sub_ps(_mm_loadu_ps(a + d), _mm_loadu_ps(b + d))));
+    // maxps returns its second operand when either is NaN, as std::max(out, x) keeps `out`.
+    m = _mm_max_ps(_mm_andnot_ps(sign, _mm_sub_ps(_mm_loadu_ps(a + d), _mm_loadu_ps(b + d))), m);
   m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
   m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
   return _mm_cvtss_f32(m);
