@@ -18,6 +18,7 @@ void register_match(CLI::App& app) {
   struct Args {
     std::string source, target, map, report, html, ply_out;
     bool quiet = false;
+    bool verbose = false;
     MatchOptions options;
     MatchFlags flags;
   };
@@ -30,12 +31,14 @@ void register_match(CLI::App& app) {
   sub->add_option("--html", args->html, "write a self-contained HTML report: both shapes in 3D, colours carried through the map");
   sub->add_option("--ply-out", args->ply_out, "write DIR/source.ply and DIR/target.ply coloured like the HTML report");
   sub->add_flag("-q,--quiet", args->quiet, "no progress lines on stderr");
+  sub->add_flag("-v,--verbose", args->verbose, "also one line per candidate of the selection (orientation agreement, polished distortion)");
   add_match_options(*sub, args->options, args->flags);
   sub->callback([args] {
     apply_flags(args->options, args->flags);
     if (!args->html.empty()) require_html_viewer();  // before the match, not after it
     ThreadLimit limit(args->flags.threads);
     if (!args->quiet) args->options.progress = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
+    if (!args->quiet && args->verbose) args->options.detail = args->options.progress;
     const Mesh source = read_mesh(args->source);
     const Mesh target = read_mesh(args->target);
     args->options.source_name = args->source;

@@ -69,6 +69,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   auto say = [&](const std::string& line) {
     if (o.progress) o.progress(line);
   };
+  auto detail = [&](const std::string& line) {
+    if (o.detail) o.detail(line);
+  };
   const auto start = Clock::now();
   MatchResult r;
   r.source_vertices = source.num_vertices();
@@ -403,17 +406,23 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // it, the one that keeps it best.
     double best_distortion = std::numeric_limits<double>::infinity();
     bool best_passes = false, considered = false;
+    int checked = 0, polished_runs = 0, passing = 0;  // for the stage's progress line
+    std::string winner_what;
     // A candidate that fails the flip check can only win when none passes, and then by orientation:
     // it needs no polishing here (`polished` empty); the winner is polished below either way.
     auto consider = [&](DenseRun run, std::optional<PolishResult> polished, std::size_t k, const char* what) {
       const bool passes = run.orientation >= o.orientation_threshold && polished.has_value();
-      say(polished ? fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
+      ++checked;
+      polished_runs += polished.has_value();
+      passing += passes;
+      detail(polished ? fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
                                  k, run.orientation, polished->distortion / T->mean_edge)
                    : fmt::format("{} of finalist {}: orientation agreement {:.2f}", what, k, run.orientation));
       const bool better = !considered || (passes && !best_passes) || (passes && polished->distortion < best_distortion) ||
                           (!passes && !best_passes && run.orientation > best_run.orientation);
       if (!better) return;
       best_passes = passes;
+      winner_what = fmt::format("{} of finalist {}", what, k);
       best_distortion = polished ? polished->distortion : std::numeric_limits<double>::infinity();
       best_run = std::move(run);
       have_polished = polished.has_value();
@@ -455,18 +464,24 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         drop_losers();
       }
     }
+    say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
+                    "{:.2f}{}",
+                    checked, polished_runs, passing, winner_what, best_run.orientation,
+                    best_passes ? fmt::format(", polished distortion {:.2f} edges", best_distortion / T->mean_edge)
+                                : std::string(", none keeps the orientation")));
   } else {
     // If the dense map of the best finalist reverses the winding of most sample triangles, the next
     // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
     for (std::size_t k = 0; k < tries; ++k) {
       DenseRun run = dense_for(results[refined_finalists[k].job], refined_finalists[k].refined);
-      say(fmt::format("dense map of finalist {}: orientation agreement {:.2f}", k, run.orientation));
+      detail(fmt::format("dense map of finalist {}: orientation agreement {:.2f}", k, run.orientation));
       if (k == 0 || run.orientation > best_run.orientation) {
         best_run = std::move(run);
         chosen = k;
       }
       if (best_run.orientation >= o.orientation_threshold) break;
     }
+    say(fmt::format("flip check: finalist {} of {}, orientation agreement {:.2f}", chosen, tries, best_run.orientation));
   }
   // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
   // starting from its supplemented robust map, and the dense map is drawn again from the polished

@@ -141,6 +141,22 @@ TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
   EXPECT_LT(identity_error(inverted, b.map), 0.5);
 }
 
+TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
+  // Issue #3: one progress line per stage. The selection's candidates (every finalist and twin) are
+  // the detail channel's (`match --verbose`).
+  const Mesh m = test::spiky_sphere(4);
+  std::vector<std::string> lines, details;
+  MatchOptions o;
+  o.progress = [&](const std::string& line) { lines.push_back(line); };
+  o.detail = [&](const std::string& line) { details.push_back(line); };
+  match(m, test::rigidly_moved(m), o);
+  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "polish:", "dense map:"};
+  ASSERT_EQ(lines.size(), stages.size());
+  for (std::size_t k = 0; k < stages.size(); ++k) EXPECT_EQ(lines[k].rfind(stages[k], 0), 0u) << lines[k];
+  ASSERT_FALSE(details.empty());
+  for (const std::string& d : details) EXPECT_NE(d.find(" of finalist "), std::string::npos) << d;
+}
+
 TEST(Matcher, SeamCopiesAreWeldedAndMapLikeTheirVertex) {
   // A texture seam (one position, two indices) is a cut for geodesics unless welded (weld.h).
   const Mesh m = test::spiky_sphere(4);

@@ -165,6 +165,9 @@ struct MatchOptions {
   bool mirror_folds = true;
   int mirror_fold_rounds = 2;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
+  // One line per candidate of the selection (each finalist's and twin's orientation agreement and
+  // polished distortion): what `match --verbose` prints. Empty = none.
+  std::function<void(const std::string&)> detail;
   // Names that errors about one shape start with (the command line passes the file names).
   std::string source_name = "source", target_name = "target";
 };
