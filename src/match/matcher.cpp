@@ -481,7 +481,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       }
       if (best_run.orientation >= o.orientation_threshold) break;
     }
-    say(fmt::format("flip check: finalist {} of {}, orientation agreement {:.2f}", chosen, tries, best_run.orientation));
+    say(o.orientation_check ? fmt::format("flip check: finalist {} (of up to {}), orientation agreement {:.2f}", chosen, tries,
+                                          best_run.orientation)
+                            : fmt::format("no flip check: finalist 0, orientation agreement {:.2f}", best_run.orientation));
   }
   // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
   // starting from its supplemented robust map, and the dense map is drawn again from the polished
