@@ -52,6 +52,8 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--mirror-source-radii", o.polish.mirror_source_radii, "mirror folds: how far apart (source sampling radii) two samples on one image must be")->capture_default_str()->check(CLI::Range(0.01, 100.0));
   app.add_option("--mirror-fold-rounds", o.mirror_fold_rounds, "mirror folds undone at most, one after another")->capture_default_str()->check(CLI::Range(0, 50));
   app.add_option("--twin-chirality", o.twin_chirality_min, "chirality magnitude a seed of a reflected twin needs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--trusted-twins", o.trusted_twins, "a finalist whose reflected twin still reverses the orientation also gets a twin rebuilt from three of its own robust matches: never, homeomorphic (pairs of the same topology; the default) or always")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, MatchOptions::TrustedTwins>{{"never", MatchOptions::TrustedTwins::Never}, {"homeomorphic", MatchOptions::TrustedTwins::WhenHomeomorphic}, {"always", MatchOptions::TrustedTwins::Always}}, CLI::ignore_case));
   app.add_option("--orientation-threshold", o.orientation_threshold, "flip check: share of sample triangles whose winding must agree")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--orientation-threshold-under-noise", o.orientation_threshold_under_noise, "the same where the Euler characteristics or the boundary loops differ")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");

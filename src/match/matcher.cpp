@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
+#include <string_view>
 
 #include <fmt/core.h>
 #include <tbb/parallel_for.h>
@@ -52,6 +54,38 @@ std::vector<SparseMap> triplets_of(const SparseMap& map) {
 }
 
 void append_all(SparseMap& into, const SparseMap& from) { into.insert(into.end(), from.begin(), from.end()); }
+
+// Three matches of `map` to rebuild a twin from (chirality.h): among the better half by per-match
+// distortion (Eq. 8, plain geodesics), the two farthest apart on the source and the one farthest from
+// both. A brute-force triplet can hold an extremity that has no counterpart (FAUST 007->019: 29 edges
+// off), and a twin through it is no better. Empty when `map` has fewer than 3 matches.
+SparseMap trusted_triplet(const ShapeData& S, ShapeData& T, const SparseMap& map) {
+  if (map.size() < 3) return {};
+  std::vector<int> targets;
+  for (const VertexMatch& m : map) targets.push_back(m.target);
+  T.ensure_rows(targets);
+  const Distortion d = isometric_distortion(S, T, map, map, DistanceKind::Geodesic);
+  std::vector<std::size_t> order(map.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return d.per_match[a] < d.per_match[b]; });
+  order.resize(std::max<std::size_t>(3, order.size() / 2));
+  auto gs = [&](std::size_t a, std::size_t b) { return S.g(map[a].source, map[b].source); };
+  std::size_t a = order[0], b = order[1];
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (std::size_t j = i + 1; j < order.size(); ++j)
+      if (gs(order[i], order[j]) > gs(a, b)) {
+        a = order[i];
+        b = order[j];
+      }
+  std::size_t c = order[0];
+  double far = -1;
+  for (std::size_t k : order)
+    if (k != a && k != b && std::min(gs(k, a), gs(k, b)) > far) {
+      far = std::min(gs(k, a), gs(k, b));
+      c = k;
+    }
+  return {map[a], map[b], map[c]};
+}
 
 }  // namespace
 
@@ -102,6 +136,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     o.dense.filter.reodesic_filter = false;
   }
   if (!homeomorphic) o.orientation_threshold = o.orientation_threshold_under_noise;
+  const bool trusted_twins = o.trusted_twins == MatchOptions::TrustedTwins::Always ||
+                             (o.trusted_twins == MatchOptions::TrustedTwins::WhenHomeomorphic && homeomorphic);
+  r.trusted_twins = trusted_twins;
   r.orientation_threshold = o.orientation_threshold;
   r.ratio_filter = o.sparse.filter.reodesic_filter;
   std::unique_ptr<ShapeData> S, T;
@@ -323,6 +360,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     DenseResult dense;
     double orientation = 0;
     bool twin = false;
+    bool trusted = false;  // a trusted twin (MatchOptions::trusted_twins)
   };
   // Orientation agreement of a dense map at the source samples (the flip check).
   auto orientation_at_samples = [&](const DenseResult& dense) {
@@ -415,9 +453,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       ++checked;
       polished_runs += polished.has_value();
       passing += passes;
-      detail(polished ? fmt::format("{} of finalist {}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
-                                 k, run.orientation, polished->distortion / T->mean_edge)
-                   : fmt::format("{} of finalist {}: orientation agreement {:.2f}", what, k, run.orientation));
+      const std::size_t job = refined_finalists[k].job;
+      const std::string from = fmt::format(" (sparse candidate {}, {})", job, r.candidate_labels[static_cast<std::size_t>(r.sparse_candidate_init[job])]);
+      detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
+                                    k, from, run.orientation, polished->distortion / T->mean_edge)
+                      : fmt::format("{} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
       const bool better = !considered || (passes && !best_passes) || (passes && polished->distortion < best_distortion) ||
                           (!passes && !best_passes && run.orientation > best_run.orientation);
       if (!better) return;
@@ -454,14 +494,28 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       if (run.orientation >= o.orientation_threshold) polished = polish_samples(*S, *T, run.anchors, screen, &rows);
       consider(std::move(run), std::move(polished), k, "dense map");
       drop_losers();
-      if (o.reflected_twins && std::find(twin_triplets.begin(), twin_triplets.end(), sparse.triplet) == twin_triplets.end()) {
-        twin_triplets.push_back(sparse.triplet);
-        PolishResult twin = polish_samples(*S, *T, chirality_seeds(*S, *T, sparse.triplet, o.twin_chirality_min), screen, &rows);
+      // A twin through `triplet` (once per triplet): its orientation agreement, or none if it was built before.
+      auto twin_through = [&](const SparseMap& triplet, const char* what) -> std::optional<double> {
+        if (std::find(twin_triplets.begin(), twin_triplets.end(), triplet) != twin_triplets.end()) return std::nullopt;
+        twin_triplets.push_back(triplet);
+        PolishResult twin = polish_samples(*S, *T, chirality_seeds(*S, *T, triplet, o.twin_chirality_min), screen, &rows);
         DenseRun twin_run;
         twin_run.twin = true;
-        at_polished(twin_run, twin, sparse.triplet);
-        consider(std::move(twin_run), std::move(twin), k, "reflected twin");
+        twin_run.trusted = what == std::string_view("trusted twin");
+        at_polished(twin_run, twin, triplet);
+        const double orientation = twin_run.orientation;
+        consider(std::move(twin_run), std::move(twin), k, what);
         drop_losers();
+        return orientation;
+      };
+      if (o.reflected_twins) {
+        const std::optional<double> twin = twin_through(sparse.triplet, "reflected twin");
+        // Rebuilt on the trusted side of its triplet, a twin keeps the orientation unless the triplet
+        // itself is wrong: then it is rebuilt from three of the finalist's own robust matches.
+        if (trusted_twins && twin && *twin < o.orientation_threshold) {
+          const SparseMap trusted = trusted_triplet(*S, *T, refined_finalists[k].refined.robust);
+          if (trusted.size() == 3) twin_through(trusted, "trusted twin");
+        }
       }
     }
     say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
@@ -531,7 +585,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
     best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
     say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),
-                    r.polished.distortion / T->mean_edge, r.polished.sweeps, best_run.twin ? " (reflected twin)" : ""));
+                    r.polished.distortion / T->mean_edge, r.polished.sweeps,
+                    best_run.trusted ? " (trusted twin)" : best_run.twin ? " (reflected twin)" : ""));
   }
   const Finalist& winner = refined_finalists[chosen];
   r.refined = winner.refined;
@@ -545,6 +600,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.dense = std::move(best_run.dense);
   r.orientation = best_run.orientation;
   r.twin = best_run.twin;
+  r.trusted_twin = best_run.trusted;
   r.polish_rows = rows.computed_rows();
   r.map = r.dense.map;
   r.times.dense = since(t0);
@@ -643,6 +699,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"flip_alleviation", o.symmetry.enabled},
       {"orientation_threshold", r.orientation_threshold},
       {"fold_guard", o.fold_guard},
+      {"trusted_twins", r.trusted_twins},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
@@ -708,7 +765,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"mean_candidates", r.dense.mean_candidates},
                 {"orientation_agreement", r.orientation},
                 {"orientation_agreement_before_polish", r.orientation_before_polish},
-                {"reflected_twin", r.twin}};
+                {"reflected_twin", r.twin},
+                {"trusted_twin", r.trusted_twin}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};

@@ -366,6 +366,26 @@ TEST(Matcher, RealGluedKidNeedsTheReodesicRanking) {
   EXPECT_LT(e.d_grd, 8.0);
 }
 
+// FAUST tr_reg_007 -> tr_reg_019 (a tree pose against arms raised): the two finalists from the right
+// brute-force map keep the torso's front and back reversed (orientation agreement 0.14 and 0.21), and
+// their reflected twins do too (0.12, 0.13): the triplet they share holds the source's fifth
+// extremity, which has no counterpart (29 edges off). Rebuilt from three of the finalist's own robust
+// matches, the twin keeps the orientation (0.94) and wins: D_grd 49.0 -> 3.0 (NOTES.md section 39).
+TEST(Matcher, RealFaustPairNeedsTheTrustedTwin) {
+  const auto p = real_pair("faust", "tr_reg_007", "tr_reg_019", ".ply");
+  if (!p) GTEST_SKIP() << "no ../shared/data/faust";
+  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  EXPECT_TRUE(r.trusted_twins);
+  EXPECT_TRUE(r.trusted_twin);
+  EXPECT_EQ(match_report(r, MatchOptions{}).at("dense").at("trusted_twin"), true);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 5.0);
+  MatchOptions never;
+  never.trusted_twins = MatchOptions::TrustedTwins::Never;
+  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, never).map, p->truth).d_grd, 30.0);
+}
+
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
 // hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
 // sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.

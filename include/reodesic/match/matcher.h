@@ -155,6 +155,15 @@ struct MatchOptions {
   // (NOTES.md section 19).
   bool reflected_twins = true;
   double twin_chirality_min = 0.2;  // chirality magnitude a seed of a twin needs
+  // With reflected_twins: a finalist whose reflected twin still reverses the orientation (so its
+  // brute-force triplet is wrong: a twin through a right triplet keeps it) also gets a twin rebuilt
+  // from three of its own robust matches, the better half by distortion spread widest (not in the
+  // paper; NOTES.md section 39). FAUST 007->019: 49.0 -> 3.0 (its triplet holds an extremity 29 edges
+  // off), FAUST 6.97 -> 2.39; SCAPE, TOSCA and SHREC'19 keep their maps. Where the pair is not
+  // homeomorphic most reflected twins fail and TOPKIDS loses (17.80 -> 18.69, kid03 15 -> 31, 40 %
+  // more time), so by default only homeomorphic pairs get them.
+  enum class TrustedTwins { Never, WhenHomeomorphic, Always };
+  TrustedTwins trusted_twins = TrustedTwins::WhenHomeomorphic;
   // The winner's polished samples, where two images far apart in the source share a place on the
   // target (a fold, polish.h), are polished once more with the fold guard before the dense map. Not
   // in the paper; only the final map is affected, never the selection (NOTES.md section 30).
@@ -202,6 +211,8 @@ struct MatchResult {
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin
+  bool trusted_twin = false;            // ... rebuilt from the finalist's own robust matches (trusted_twins)
+  bool trusted_twins = false;           // trusted twins were tried for this pair
   std::size_t polish_rows = 0;          // Dijkstra rows computed by all polishing runs (their main cost)
   std::vector<double> heat_times;
   StageTimes times;
