@@ -6,7 +6,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <string_view>
 
 #include <fmt/core.h>
 #include <tbb/parallel_for.h>
@@ -495,26 +494,26 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       consider(std::move(run), std::move(polished), k, "dense map");
       drop_losers();
       // A twin through `triplet` (once per triplet): its orientation agreement, or none if it was built before.
-      auto twin_through = [&](const SparseMap& triplet, const char* what) -> std::optional<double> {
+      auto twin_through = [&](const SparseMap& triplet, bool trusted) -> std::optional<double> {
         if (std::find(twin_triplets.begin(), twin_triplets.end(), triplet) != twin_triplets.end()) return std::nullopt;
         twin_triplets.push_back(triplet);
         PolishResult twin = polish_samples(*S, *T, chirality_seeds(*S, *T, triplet, o.twin_chirality_min), screen, &rows);
         DenseRun twin_run;
         twin_run.twin = true;
-        twin_run.trusted = what == std::string_view("trusted twin");
+        twin_run.trusted = trusted;
         at_polished(twin_run, twin, triplet);
         const double orientation = twin_run.orientation;
-        consider(std::move(twin_run), std::move(twin), k, what);
+        consider(std::move(twin_run), std::move(twin), k, trusted ? "trusted twin" : "reflected twin");
         drop_losers();
         return orientation;
       };
       if (o.reflected_twins) {
-        const std::optional<double> twin = twin_through(sparse.triplet, "reflected twin");
+        const std::optional<double> twin = twin_through(sparse.triplet, false);
         // Rebuilt on the trusted side of its triplet, a twin keeps the orientation unless the triplet
         // itself is wrong: then it is rebuilt from three of the finalist's own robust matches.
         if (trusted_twins && twin && *twin < o.orientation_threshold) {
           const SparseMap trusted = trusted_triplet(*S, *T, refined_finalists[k].refined.robust);
-          if (trusted.size() == 3) twin_through(trusted, "trusted twin");
+          if (trusted.size() == 3) twin_through(trusted, true);
         }
       }
     }
