@@ -452,11 +452,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       ++checked;
       polished_runs += polished.has_value();
       passing += passes;
-      const std::size_t job = refined_finalists[k].job;
-      const std::string from = fmt::format(" (sparse candidate {}, {})", job, r.candidate_labels[static_cast<std::size_t>(r.sparse_candidate_init[job])]);
-      detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
-                                    k, from, run.orientation, polished->distortion / T->mean_edge)
-                      : fmt::format("{} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
+      if (o.detail) {  // formatted only for a listener (`match --verbose`)
+        const std::size_t job = refined_finalists[k].job;
+        const std::string from = fmt::format(" (sparse candidate {}, {})", job, r.candidate_labels[static_cast<std::size_t>(r.sparse_candidate_init[job])]);
+        detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
+                                      k, from, run.orientation, polished->distortion / T->mean_edge)
+                        : fmt::format("{} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
+      }
       const bool better = !considered || (passes && !best_passes) || (passes && polished->distortion < best_distortion) ||
                           (!passes && !best_passes && run.orientation > best_run.orientation);
       if (!better) return;
