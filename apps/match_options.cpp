@@ -45,6 +45,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--select-polished", o.select_polished, "polish every finalist (and its reflected twin) and keep the lowest polished distortion that keeps the orientation")->capture_default_str();
   app.add_option("--select-sweeps", o.select_sweeps, "with --select-polished: polishing sweeps per candidate")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--rigidity-weight", o.rigidity_weight, "with --select-polished: rank the candidates by polished distortion plus this weight times the extremities' rigidity residual (0: off)")->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--reflected-twins", o.reflected_twins, "with --select-polished: also rebuild each finalist from its triplet on the trusted side (chirality)")->capture_default_str();
   app.add_option("--fold-guard", o.fold_guard, "polish the winner's samples again where two far-apart samples share an image and the HKS names the one that must leave")->capture_default_str();
   app.add_option("--mirror-folds", o.mirror_folds, "where two far-apart samples still share an image and the HKS cannot tell which is wrong, send each away in turn, polish again and keep the lower objective")->capture_default_str();

@@ -442,6 +442,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // the candidates that keep the orientation, the lowest polished distortion wins; if none keeps
     // it, the one that keeps it best.
     double best_distortion = std::numeric_limits<double>::infinity();
+    // The selection's key: the polished distortion, plus the extremities' rigidity (rigidity.h) where
+    // rigidity_weight > 0, both in target mean edges.
+    double best_key = std::numeric_limits<double>::infinity(), best_rigidity = 0, rigidity_seconds = 0;
+    std::unique_ptr<ExtremityRigidity> rigidity;
+    if (o.rigidity_weight > 0) rigidity = std::make_unique<ExtremityRigidity>(*S, *T, o.brute.num_extremities, o.rigidity);
     bool best_passes = false, considered = false;
     int checked = 0, polished_runs = 0, passing = 0;  // for the stage's progress line
     std::string winner_what;
@@ -449,22 +454,32 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // it needs no polishing here (`polished` empty); the winner is polished below either way.
     auto consider = [&](DenseRun run, std::optional<PolishResult> polished, std::size_t k, const char* what) {
       const bool passes = run.orientation >= o.orientation_threshold && polished.has_value();
+      double rigid = 0.0;
+      if (passes && rigidity) {
+        const auto t_rigid = Clock::now();
+        rigid = rigidity->score(polished->map);
+        rigidity_seconds += since(t_rigid);
+      }
+      const double key = passes ? polished->distortion / T->mean_edge + o.rigidity_weight * rigid : 0.0;
       ++checked;
       polished_runs += polished.has_value();
       passing += passes;
       if (o.detail) {  // formatted only for a listener (`match --verbose`)
         const std::size_t job = refined_finalists[k].job;
         const std::string from = fmt::format(" (sparse candidate {}, {})", job, r.candidate_labels[static_cast<std::size_t>(r.sparse_candidate_init[job])]);
-        detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges", what,
-                                      k, from, run.orientation, polished->distortion / T->mean_edge)
+        detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges{}", what,
+                                      k, from, run.orientation, polished->distortion / T->mean_edge,
+                                      passes && rigidity ? fmt::format(", extremity rigidity {:.3f} edges", rigid) : std::string())
                         : fmt::format("{} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
       }
-      const bool better = !considered || (passes && !best_passes) || (passes && polished->distortion < best_distortion) ||
+      const bool better = !considered || (passes && !best_passes) || (passes && key < best_key) ||
                           (!passes && !best_passes && run.orientation > best_run.orientation);
       if (!better) return;
       best_passes = passes;
       winner_what = fmt::format("{} of finalist {}", what, k);
       best_distortion = polished ? polished->distortion : std::numeric_limits<double>::infinity();
+      best_key = passes ? key : std::numeric_limits<double>::infinity();
+      best_rigidity = rigid;
       best_run = std::move(run);
       have_polished = polished.has_value();
       if (polished) best_polished = std::move(*polished);
@@ -520,10 +535,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       }
     }
     say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
-                    "{:.2f}{}",
+                    "{:.2f}{}{}",
                     checked, polished_runs, passing, winner_what, best_run.orientation,
                     best_passes ? fmt::format(", polished distortion {:.2f} edges", best_distortion / T->mean_edge)
-                                : std::string(", none keeps the orientation")));
+                                : std::string(", none keeps the orientation"),
+                    rigidity && best_passes ? fmt::format(", extremity rigidity {:.3f} edges ({:.2f} s)", best_rigidity, rigidity_seconds)
+                                            : std::string()));
+    r.extremity_rigidity = best_passes ? best_rigidity : 0.0;
   } else {
     // If the dense map of the best finalist reverses the winding of most sample triangles, the next
     // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
@@ -701,6 +719,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"orientation_threshold", r.orientation_threshold},
       {"fold_guard", o.fold_guard},
       {"trusted_twins", r.trusted_twins},
+      {"rigidity_weight", o.rigidity_weight},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
@@ -767,7 +786,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"orientation_agreement", r.orientation},
                 {"orientation_agreement_before_polish", r.orientation_before_polish},
                 {"reflected_twin", r.twin},
-                {"trusted_twin", r.trusted_twin}};
+                {"trusted_twin", r.trusted_twin},
+                {"extremity_rigidity", r.extremity_rigidity}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"dense", r.times.dense},         {"total", r.times.total}};

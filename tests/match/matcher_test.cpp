@@ -386,6 +386,27 @@ TEST(Matcher, RealFaustPairNeedsTheTrustedTwin) {
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, never).map, p->truth).d_grd, 30.0);
 }
 
+// SCAPE 008->009: the body turned 180 degrees about its long axis keeps the orientation and polishes
+// lower than the right candidates (2.44 edges against 3.43), but it sends each hand and foot onto its
+// mirror image, which no rotation fits (extremity rigidity 0.57 edges against 0.41; rigidity.h).
+TEST(Matcher, RealScapeTurnLosesByExtremityRigidity) {
+  const auto p = real_pair("scape", "mesh008", "mesh009", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchOptions defaults;
+  ASSERT_GT(defaults.rigidity_weight, 0.0);
+  const MatchResult r = match(p->source, p->target, defaults);
+  EXPECT_GT(r.extremity_rigidity, 0.0);
+  EXPECT_EQ(match_report(r, defaults).at("dense").at("extremity_rigidity"), r.extremity_rigidity);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 10.0);
+  MatchOptions off;
+  off.rigidity_weight = 0;
+  const MatchResult turned = match(p->source, p->target, off);
+  EXPECT_EQ(turned.extremity_rigidity, 0.0);
+  EXPECT_GT(evaluate_map(p->target, turned.map, p->truth).d_grd, 30.0);
+}
+
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
 // hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
 // sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
@@ -595,13 +616,17 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   for (std::size_t f = 0; f < kept.size(); ++f) holed.F.row(static_cast<Eigen::Index>(f)) = kept[f];
   ASSERT_EQ(mesh_info(holed).euler_characteristic, mesh_info(p.tunnel).euler_characteristic);
   ASSERT_EQ(mesh_info(holed).boundary_loops, 2);
-  const MatchResult r = match(p.tunnel, holed, {});
+  // Both thresholds are 0.5 by default; distinct values show which one a pair gets.
+  MatchOptions o;
+  o.orientation_threshold = 0.45;
+  o.orientation_threshold_under_noise = 0.55;
+  const MatchResult r = match(p.tunnel, holed, o);
   EXPECT_FALSE(r.ratio_filter);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
-  EXPECT_EQ(r.orientation_threshold, MatchOptions{}.orientation_threshold_under_noise);
-  const MatchResult clean = match(holed, holed, {});
+  EXPECT_EQ(r.orientation_threshold, 0.55);
+  const MatchResult clean = match(holed, holed, o);
   EXPECT_TRUE(clean.ratio_filter);
-  EXPECT_EQ(clean.orientation_threshold, MatchOptions{}.orientation_threshold);
+  EXPECT_EQ(clean.orientation_threshold, 0.45);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,

@@ -13,6 +13,7 @@
 #include "reodesic/match/dense_map.h"
 #include "reodesic/match/polish.h"
 #include "reodesic/match/refine.h"
+#include "reodesic/match/rigidity.h"
 #include "reodesic/match/shape_data.h"
 #include "reodesic/match/sparse_map.h"
 #include "reodesic/match/symmetry.h"
@@ -142,13 +143,27 @@ struct MatchOptions {
   // 0.55 / 0.5: SHREC'19 20.2 / 17.1 / 13.7 / 13.7, SCAPE 18.9 / 18.9 / 18.5 / 18.3, TOSCA 9.5 / 7.7 /
   // 7.7 / 7.7, FAUST 8.16 at all four. Under topological noise the lower threshold loses: TOPKIDS 26.6
   // / 27.1 / 27.4 / 27.4, SCAPE with 3 tunnels 21.9 -> 24.3 at 0.5 (NOTES.md section 29), so pairs
-  // that are not homeomorphic (see ratio_filter_under_noise) keep 0.7.
+  // that are not homeomorphic (see ratio_filter_under_noise) kept 0.7 until the extremity rigidity
+  // (rigidity_weight) came to reject the turned and flipped maps that pass at 0.5: with it at weight
+  // 10, SCAPE with 3 tunnels 25.75 at 0.7 -> 20.43 at 0.5 (at weight 20 and 0.5: 12.08, no pair
+  // flipped, 5 before), TOPKIDS 12.55 either way (NOTES.md section 40).
   double orientation_threshold = 0.5;
-  double orientation_threshold_under_noise = 0.7;
+  double orientation_threshold_under_noise = 0.5;
   // With polishing: every finalist tried is polished, and so is its reflected twin, and the lowest
   // polished distortion among those that keep the orientation wins (matcher stage 5; not in the
   // paper). Off: the first finalist whose dense map keeps the orientation wins, as in NOTES.md 5.
   bool select_polished = true;
+  // With polishing: each candidate that keeps the orientation is ranked by its polished distortion
+  // plus this weight times its extremities' rigidity (rigidity.h), both in target mean edges (0: by the
+  // polished distortion alone; not in the paper). The body turned 180 degrees keeps the orientation
+  // and often polishes lower than the right map (by 0.5-1.1 edges on SCAPE 003->004, 008->009,
+  // 004->009), but sends each hand and foot onto its mirror image (rigidity 0.11-0.14 edges worse).
+  // Mean D_grd at weight 0 / 10 / 20 / 40 (NOTES.md section 40): SCAPE 18.21 / 9.18 / 7.09 / 7.11,
+  // TOPKIDS 17.80 / 12.55 / 12.55 / 12.55, SCAPE with 3 tunnels (with the flip check at 0.5 under
+  // noise) 28.02 / 20.43 / 12.08 / 14.13, SHREC'19 8.91 / 6.82 / 6.87 / 10.67, TOSCA 7.46 / 7.24 /
+  // 7.24 / 7.10, FAUST 2.39 / 2.43 / 2.43 / 2.43.
+  double rigidity_weight = 20;
+  RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
   // its own side of the triplet. FAUST mean D_grd 24.6 -> 8.6, TOSCA 22.5 -> 11.2, SCAPE 18.3 -> 19.3
@@ -213,6 +228,7 @@ struct MatchResult {
   bool twin = false;                    // the winner is a finalist's reflected twin
   bool trusted_twin = false;            // ... rebuilt from the finalist's own robust matches (trusted_twins)
   bool trusted_twins = false;           // trusted twins were tried for this pair
+  double extremity_rigidity = 0;        // the winner's (rigidity.h; 0 unless rigidity_weight > 0)
   std::size_t polish_rows = 0;          // Dijkstra rows computed by all polishing runs (their main cost)
   std::vector<double> heat_times;
   StageTimes times;

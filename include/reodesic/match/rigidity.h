@@ -1,0 +1,78 @@
+#pragma once
+// Extremity rigidity (not in the paper; NOTES.md section 40): does each extremity's region fit, as a
+// rigid body, at the place a candidate map sends its tip?
+//
+// The selection's hardest wrong maps keep the orientation: the body turned 180 degrees about its long
+// axis (the left-right flip composed with the front-back reflection). Such a map sends the left hand
+// onto the right hand and the left foot onto the right foot, and at 50 samples it is often the better
+// isometry (SCAPE 008->009: polished distortion 2.40 edges against 3.49 polished from the truth,
+// NOTES.md section 21). But a hand or a foot is chiral, and nearly rigid between poses: the left hand
+// fits onto the other shape's left hand by a rotation (a median closest-point distance of 0.2-0.4
+// mean edges on SCAPE), while onto the right hand, its mirror image, no rotation fits it (0.45-0.6).
+// The test needs no precise map, only the place of each tip: each region is aligned by ICP from many
+// starting rotations about its tip's image, and the best alignment's residual is kept.
+//
+// Residuals are in the target's mean edge lengths; both shapes are at unit area (ShapeData).
+#include <map>
+#include <memory>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "reodesic/match/correspondence.h"
+#include "reodesic/match/shape_data.h"
+
+namespace reodesic {
+
+struct RigidityOptions {
+  double region_radii = 1.0;  // a region: the source vertices within this many sampling radii of the tip
+  int max_points = 150;       // region vertices used (every k-th by index beyond this)
+  // Every starting rotation first runs coarse_iterations ICP iterations on about coarse_points of the
+  // region's points; the fine_starts best then run `iterations` more on all of them.
+  int coarse_points = 40;
+  int coarse_iterations = 8;
+  int fine_starts = 4;
+  int iterations = 15;
+  // Starting rotations: the 24 rotations of the cube, and the same composed with a fixed oblique
+  // rotation (48): neighbouring starts are at most about 35 degrees apart, inside ICP's basin.
+  // Every start runs all its iterations: stopping a start after 4 whose median was above twice the
+  // best so far saved a quarter of the time but missed right fits (SCAPE 006->007 with 3 tunnels
+  // 23.3 -> 70.0, a flip; NOTES.md section 40).
+  int start_sets = 2;
+};
+
+class ExtremityRigidity {
+ public:
+  // Regions around the first `extremities` samples of S (the brute force's extremities); a k-d tree
+  // over T's vertices.
+  ExtremityRigidity(const ShapeData& S, const ShapeData& T, int extremities, const RigidityOptions& options = {});
+  ~ExtremityRigidity();
+  ExtremityRigidity(const ExtremityRigidity&) = delete;
+  ExtremityRigidity& operator=(const ExtremityRigidity&) = delete;
+
+  // Best median closest-point distance (target mean edges) of extremity `e`'s region, its tip placed
+  // at target vertex `t`, over every starting rotation. Cached; thread-safe.
+  double residual(int e, int t);
+  // Mean residual over the extremities, each at its image in `samples` (one match per source sample,
+  // in sample order, as PolishResult::map). The residuals missing from the cache are computed in
+  // parallel. Extremities without an image are left out; none: 0.
+  double score(const SparseMap& samples);
+
+ private:
+  double compute(int e, int t) const;
+
+  const ShapeData& S_;
+  const ShapeData& T_;
+  RigidityOptions options_;
+  std::vector<Eigen::Matrix3Xd> regions_;  // per extremity: region points relative to the tip
+  std::vector<int> tips_;
+  std::vector<Eigen::Matrix3d> starts_;
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+  std::map<std::pair<int, int>, double> cache_;
+  std::mutex mutex_;
+};
+
+}  // namespace reodesic
