@@ -10,28 +10,9 @@
 namespace reodesic {
 namespace {
 
-// The spiky sphere of the matcher's tests with horns instead of round spikes: each one's cross-section
-// is an ellipse that turns about the horn's axis along its length, so no plane maps a horn onto itself
-// (a helix is chiral, like a hand with its thumb) and its mirror image fits onto it by no rotation.
-Mesh twisted_horns() {
-  Mesh m = icosphere(4);
-  const Eigen::Vector3d dirs[5] = {{0, 0, 1}, {1, 0, 0.2}, {-0.3, 1, -0.1}, {-0.6, -0.7, 0.3}, {0.2, -0.3, -1}};
-  const double heights[5] = {1.6, 1.2, 0.9, 0.7, 0.5};
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    const Eigen::Vector3d p = m.V.row(v).transpose().normalized();
-    double r = 1.0;
-    for (int k = 0; k < 5; ++k) {
-      const Eigen::Vector3d d = dirs[k].normalized(), u = d.unitOrthogonal(), w = d.cross(u);
-      const double c = p.dot(d), azimuth = std::atan2(p.dot(w), p.dot(u));
-      // Width 0.06 (in 1 - cos of the angle to the axis) stretched by half along a direction that turns
-      // one radian per width down the horn.
-      const double width = 0.06 * (1 + 0.5 * std::cos(2 * (azimuth - (1 - c) / 0.06)));
-      r += heights[k] * std::exp(-(1.0 - c) / width);
-    }
-    m.V.row(v) = (r * p).transpose();
-  }
-  return m;
-}
+// The matcher's spiky sphere with twisted elliptic horns for spikes: each tip region is chiral, like a
+// hand, so its mirror image fits onto it by no rotation.
+Mesh twisted_horns() { return test::spiky_sphere(4, 0.5); }
 
 Mesh mirrored(const Mesh& m) {
   Mesh out = m;

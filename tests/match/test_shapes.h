@@ -13,7 +13,10 @@
 
 namespace reodesic::test {
 
-inline Mesh spiky_sphere(int subdivisions = 4) {
+// `ellipticity` > 0 makes each spike a horn whose cross-section is an ellipse (stretched by that
+// fraction) turning about the horn's axis along its length, one radian per width: no plane maps such
+// a horn onto itself (a helix is chiral, like a hand with its thumb).
+inline Mesh spiky_sphere(int subdivisions = 4, double ellipticity = 0.0) {
   Mesh m = icosphere(subdivisions);
   const Eigen::Vector3d dirs[5] = {{0, 0, 1}, {1, 0, 0.2}, {-0.3, 1, -0.1}, {-0.6, -0.7, 0.3}, {0.2, -0.3, -1}};
   const double heights[5] = {1.6, 1.2, 0.9, 0.7, 0.5};
@@ -21,8 +24,14 @@ inline Mesh spiky_sphere(int subdivisions = 4) {
     const Eigen::Vector3d p = m.V.row(v).transpose().normalized();
     double r = 1.0;
     for (int k = 0; k < 5; ++k) {
-      const double c = p.dot(dirs[k].normalized());
-      r += heights[k] * std::exp(-(1.0 - c) / 0.06);
+      const Eigen::Vector3d d = dirs[k].normalized();
+      const double c = p.dot(d);
+      double width = 0.06;  // in 1 - cos of the angle to the spike's axis
+      if (ellipticity > 0) {
+        const Eigen::Vector3d u = d.unitOrthogonal(), w = d.cross(u);
+        width *= 1 + ellipticity * std::cos(2 * (std::atan2(p.dot(w), p.dot(u)) - (1 - c) / 0.06));
+      }
+      r += heights[k] * std::exp(-(1.0 - c) / width);
     }
     m.V.row(v) = (r * p).transpose();
   }
