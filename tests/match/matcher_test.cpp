@@ -287,8 +287,10 @@ TEST(Matcher, RealShrecPairNeedsTheFlipCheckAtChanceLevel) {
   const MatchResult r = match(p->source, p->target, {});
   EXPECT_EQ(r.orientation_threshold, 0.5);
   EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 8.0);
+  // At 0.7, without the extremity rigidity (which since session 14 makes it right there too: 7.6).
   MatchOptions strict;
   strict.orientation_threshold = 0.7;
+  strict.rigidity_weight = 0;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, strict).map, p->truth).d_grd, 30.0);
 }
 
@@ -555,8 +557,12 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   // Without the twins every finalist is wrong; with the consistency test's back matches unfiltered
   // (DenseOptions::unfiltered_back_match), one finalist's dense map at the samples matches more
   // samples, passes the flip check and is right (3.7; NOTES.md section 26).
+  // (Measured as before session 14: without the extremity rigidity and with the flip check at 0.7 on
+  // pairs of different topology; with today's 0.5 and the rigidity it is right without twins: 2.95.)
   MatchOptions no_twins = o;
   no_twins.reflected_twins = false;
+  no_twins.rigidity_weight = 0;
+  no_twins.orientation_threshold_under_noise = 0.7;
   EXPECT_GT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 15.0);
   no_twins.dense.unfiltered_back_match = true;
   EXPECT_LT(evaluate_map(bent, match(tunnel, bent, no_twins).map, truth).d_grd, 4.5);
@@ -586,6 +592,10 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   paper_filter.sparse_ranking = MatchOptions::SparseRanking::Geodesic;
   paper_filter.fold_guard = false;
   paper_filter.mirror_folds = false;
+  // As before session 14 (no extremity rigidity, the flip check at 0.7 under noise); with today's
+  // defaults a candidate without folds wins here (0.3 % unmatched, D_grd 4.8).
+  paper_filter.rigidity_weight = 0;
+  paper_filter.orientation_threshold_under_noise = 0.7;
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
   EXPECT_GT(f.folds, 0);
@@ -633,14 +643,15 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
 // another mesh). By farthest point two of the noisy shape's five extremities land on the legs'
 // shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
 // default, since the Euler characteristics differ) it is right: 3.65 with 24 % unmatched, 3.76 with
-// 9.8 % without the filter (the default; NOTES.md sections 23 and 25).
+// 9.8 % without the filter (the default; NOTES.md sections 23 and 25); 6.0 with 11 % since the
+// extremity rigidity chose another right candidate (NOTES.md section 40).
 TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const auto p = real_pair("shortcut", "human_with_shortcut", "shape44", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/shortcut";
   const MatchResult r = match(p->source, p->target, {});
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
-  EXPECT_LT(e.d_grd, 5.0);
+  EXPECT_LT(e.d_grd, 7.0);
   EXPECT_LT(e.unmatched_share, 0.15);
   MatchOptions paper;  // the paper's extremities and brute force (with the plain-geodesic scoring
   paper.extremities = ExtremityChoice::Farthest;  // as well, the default, farthest points give 5.15)
