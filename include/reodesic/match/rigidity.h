@@ -30,16 +30,16 @@ struct RigidityOptions {
   double region_radii = 1.0;  // a region: the source vertices within this many sampling radii of the tip
   int max_points = 150;       // region vertices used (every k-th by index beyond this)
   // Every starting rotation first runs coarse_iterations ICP iterations on about coarse_points of the
-  // region's points; the fine_starts best then run `iterations` more on all of them.
+  // region's points; the fine_starts best then run `iterations` more on all of them. 4-5 times faster
+  // than 15 iterations of every start on all points (2-4 s a TOPKIDS pair), with the same SCAPE and
+  // TOPKIDS means to 0.1 edge; two near ties went the other way (NOTES.md section 40). Stopping a start
+  // early when its median was twice the best so far missed right fits (SCAPE 006->007 with tunnels).
   int coarse_points = 40;
   int coarse_iterations = 8;
   int fine_starts = 4;
   int iterations = 15;
   // Starting rotations: the 24 rotations of the cube, and the same composed with a fixed oblique
-  // rotation (48): neighbouring starts are at most about 35 degrees apart, inside ICP's basin.
-  // Every start runs all its iterations: stopping a start after 4 whose median was above twice the
-  // best so far saved a quarter of the time but missed right fits (SCAPE 006->007 with 3 tunnels
-  // 23.3 -> 70.0, a flip; NOTES.md section 40).
+  // rotation of 0.6 rad (48 in all).
   int start_sets = 2;
 };
 
