@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <Eigen/Geometry>
 #include <nanoflann.hpp>
@@ -36,6 +35,35 @@ std::vector<Eigen::Matrix3d> cube_rotations() {
       if (R.determinant() > 0) out.push_back(R);
     }
   return out;
+}
+
+// Rigid ICP of the points X (3 x n) onto a Tree's points (its k-d `index` over positions `V`) from
+// x -> R x + shift: `iterations` updates of closest points and the best rotation and shift (Umeyama
+// 1991, no scale). Returns the median closest-point distance at the end; R and shift are updated.
+template <class Tree>
+double icp(const Eigen::Matrix3Xd& X, const Tree& tree, int iterations, Eigen::Matrix3d& R, Eigen::Vector3d& shift) {
+  const Eigen::Index n = X.cols();
+  Eigen::Matrix3Xd Y(3, n);
+  std::vector<double> dist(static_cast<std::size_t>(n));
+  for (int it = 0; it <= iterations; ++it) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Vector3d y = R * X.col(k) + shift;
+      std::size_t idx = 0;
+      double d2 = 0;
+      nanoflann::KNNResultSet<double> found(1);
+      found.init(&idx, &d2);
+      tree.index.findNeighbors(found, y.data(), nanoflann::SearchParams());
+      Y.col(k) = tree.V.row(static_cast<Eigen::Index>(idx)).transpose();
+      dist[static_cast<std::size_t>(k)] = std::sqrt(d2);
+    }
+    if (it == iterations) break;
+    const Eigen::Matrix4d M = Eigen::umeyama(X, Y, false);
+    R = M.topLeftCorner<3, 3>();
+    shift = M.topRightCorner<3, 1>();
+  }
+  // The median: a region reaches past the wrist or ankle, which bends between poses.
+  std::nth_element(dist.begin(), dist.begin() + n / 2, dist.end());
+  return dist[static_cast<std::size_t>(n / 2)];
 }
 
 }  // namespace
@@ -72,40 +100,6 @@ ExtremityRigidity::ExtremityRigidity(const ShapeData& S, const ShapeData& T, int
 
 ExtremityRigidity::~ExtremityRigidity() = default;
 
-namespace {
-
-// Rigid ICP of the points X (3 x n) onto the tree's points from x -> R x + shift, `iterations` updates
-// of closest points and the best rotation and shift (Umeyama 1991, no scale); returns the median
-// closest-point distance at the end, R and shift updated.
-template <class Tree>
-double icp(const Eigen::Matrix3Xd& X, const Tree& tree, const Eigen::MatrixXd& V, int iterations, Eigen::Matrix3d& R,
-           Eigen::Vector3d& shift) {
-  const Eigen::Index n = X.cols();
-  Eigen::Matrix3Xd Y(3, n);
-  std::vector<double> dist(static_cast<std::size_t>(n));
-  for (int it = 0; it <= iterations; ++it) {
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Eigen::Vector3d y = R * X.col(k) + shift;
-      std::size_t idx = 0;
-      double d2 = 0;
-      nanoflann::KNNResultSet<double> found(1);
-      found.init(&idx, &d2);
-      tree.findNeighbors(found, y.data(), nanoflann::SearchParams());
-      Y.col(k) = V.row(static_cast<Eigen::Index>(idx)).transpose();
-      dist[static_cast<std::size_t>(k)] = std::sqrt(d2);
-    }
-    if (it == iterations) break;
-    const Eigen::Matrix4d M = Eigen::umeyama(X, Y, false);
-    R = M.topLeftCorner<3, 3>();
-    shift = M.topRightCorner<3, 1>();
-  }
-  // The median: a region reaches past the wrist or ankle, which bends between poses.
-  std::nth_element(dist.begin(), dist.begin() + n / 2, dist.end());
-  return dist[static_cast<std::size_t>(n / 2)];
-}
-
-}  // namespace
-
 double ExtremityRigidity::compute(int e, int t) const {
   const Eigen::Matrix3Xd& X = regions_[static_cast<std::size_t>(e)];
   const Eigen::Index n = X.cols();
@@ -124,7 +118,7 @@ double ExtremityRigidity::compute(int e, int t) const {
     Fit& f = fits[s];
     f.R = starts_[s];
     f.shift = T_.mesh.V.row(t).transpose();  // the tip (the origin of X) starts at its image
-    f.median = icp(coarse, tree_->index, T_.mesh.V, options_.coarse_iterations, f.R, f.shift);
+    f.median = icp(coarse, *tree_, options_.coarse_iterations, f.R, f.shift);
   });
   // Fine: the best few coarse fits go on with the whole region.
   std::vector<std::size_t> order(fits.size());
@@ -134,7 +128,7 @@ double ExtremityRigidity::compute(int e, int t) const {
   std::vector<double> fine(order.size());
   tbb::parallel_for(std::size_t{0}, order.size(), [&](std::size_t k) {
     Fit f = fits[order[k]];
-    fine[k] = icp(X, tree_->index, T_.mesh.V, options_.iterations, f.R, f.shift);
+    fine[k] = icp(X, *tree_, options_.iterations, f.R, f.shift);
   });
   return *std::min_element(fine.begin(), fine.end()) / T_.mean_edge;
 }
