@@ -8,6 +8,7 @@
 #include <optional>
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
@@ -15,6 +16,7 @@
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/chirality.h"
+#include "reodesic/match/selection.h"
 
 namespace reodesic {
 namespace {
@@ -134,7 +136,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     o.sparse.filter.reodesic_filter = false;
     o.dense.filter.reodesic_filter = false;
   }
-  if (!homeomorphic) o.orientation_threshold = o.orientation_threshold_under_noise;
+  if (!homeomorphic) {
+    o.orientation_threshold = o.orientation_threshold_under_noise;
+    o.rigidity_class_radii = o.rigidity_class_radii_under_noise;
+  }
+  r.rigidity_class_radii = o.rigidity_class_radii;
   const bool trusted_twins = o.trusted_twins == MatchOptions::TrustedTwins::Always ||
                              (o.trusted_twins == MatchOptions::TrustedTwins::WhenHomeomorphic && homeomorphic);
   r.trusted_twins = trusted_twins;
@@ -441,63 +447,99 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // becomes the right map; the twin of a left-right flip is the composition of both flips. Among
     // the candidates that keep the orientation, the lowest polished distortion wins; if none keeps
     // it, the one that keeps it best.
-    double best_distortion = std::numeric_limits<double>::infinity();
     // The selection's key: the polished distortion, plus the extremities' rigidity (rigidity.h) where
-    // rigidity_weight > 0, both in target mean edges.
-    double best_key = std::numeric_limits<double>::infinity(), best_rigidity = 0, rigidity_seconds = 0;
+    // rigidity_weight > 0, both in target mean edges; the rigidity ranks classes of candidates that send
+    // the extremities to the same places (selection.h).
+    double rigidity_seconds = 0;
     std::unique_ptr<ExtremityRigidity> rigidity;
     if (o.rigidity_weight > 0) rigidity = std::make_unique<ExtremityRigidity>(*S, *T, o.brute.num_extremities, o.rigidity);
-    bool best_passes = false, considered = false;
-    int checked = 0, polished_runs = 0, passing = 0;  // for the stage's progress line
-    std::string winner_what;
+    const int extremities = o.brute.num_extremities;
+    struct Keeping {  // a candidate that keeps the orientation
+      DenseRun run;
+      PolishResult polished;
+      double rigidity = 0;
+      std::size_t finalist = 0;
+      std::string what;
+      std::vector<double> apart;  // per earlier candidate: the farthest extremity between the two, in sampling radii
+    };
+    std::vector<Keeping> keeping;
+    std::vector<RankedCandidate> ranked_candidates;
+    std::size_t leader = 0;  // the winner so far among `keeping`
     // A candidate that fails the flip check can only win when none passes, and then by orientation:
     // it needs no polishing here (`polished` empty); the winner is polished below either way.
+    DenseRun fallback_run;
+    std::optional<PolishResult> fallback_polished;
+    std::size_t fallback_finalist = 0;
+    std::string fallback_what;
+    bool have_fallback = false;
+    int checked = 0, polished_runs = 0;  // for the stage's progress line
+    // The candidates that keep the orientation, ranked (selection.h); without the rigidity (and so
+    // without the distances between extremities) by distortion alone.
+    auto rank_keeping = [&] {
+      return rank_candidates(ranked_candidates, [&](std::size_t i, std::size_t j) {
+        return i > j ? keeping[i].apart[j] : keeping[j].apart[i];
+      }, rigidity ? o.rigidity_weight : 0.0, rigidity ? o.rigidity_class_radii : 0.0);
+    };
     auto consider = [&](DenseRun run, std::optional<PolishResult> polished, std::size_t k, const char* what) {
       const bool passes = run.orientation >= o.orientation_threshold && polished.has_value();
+      ++checked;
+      polished_runs += polished.has_value();
       double rigid = 0.0;
       if (passes && rigidity) {
         const auto t_rigid = Clock::now();
         rigid = rigidity->score(polished->map);
         rigidity_seconds += since(t_rigid);
       }
-      const double key = passes ? polished->distortion / T->mean_edge + o.rigidity_weight * rigid : 0.0;
-      ++checked;
-      polished_runs += polished.has_value();
-      passing += passes;
       if (o.detail) {  // formatted only for a listener (`match --verbose`)
         const std::size_t job = refined_finalists[k].job;
         const std::string from = fmt::format(" (sparse candidate {}, {})", job, r.candidate_labels[static_cast<std::size_t>(r.sparse_candidate_init[job])]);
-        detail(polished ? fmt::format("{} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges{}", what,
+        detail(polished ? fmt::format("{} {} of finalist {}{}: orientation agreement {:.2f}, polished distortion {:.2f} edges{}",
+                                      passes ? "candidate " + std::to_string(keeping.size()) + ":" : "fails the flip check:", what,
                                       k, from, run.orientation, polished->distortion / T->mean_edge,
                                       passes && rigidity ? fmt::format(", extremity rigidity {:.3f} edges", rigid) : std::string())
-                        : fmt::format("{} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
+                        : fmt::format("fails the flip check: {} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
       }
-      const bool better = !considered || (passes && !best_passes) || (passes && key < best_key) ||
-                          (!passes && !best_passes && run.orientation > best_run.orientation);
-      if (!better) return;
-      best_passes = passes;
-      winner_what = fmt::format("{} of finalist {}", what, k);
-      best_distortion = polished ? polished->distortion : std::numeric_limits<double>::infinity();
-      best_key = passes ? key : std::numeric_limits<double>::infinity();
-      best_rigidity = rigid;
-      best_run = std::move(run);
-      have_polished = polished.has_value();
-      if (polished) best_polished = std::move(*polished);
-      chosen = k;
-      considered = true;
+      if (!passes) {
+        if (!keeping.empty() || (have_fallback && run.orientation <= fallback_run.orientation)) return;
+        fallback_run = std::move(run);
+        fallback_polished = std::move(polished);
+        fallback_finalist = k;
+        fallback_what = fmt::format("{} of finalist {}", what, k);
+        have_fallback = true;
+        return;
+      }
+      Keeping c{std::move(run), std::move(*polished), rigid, k, fmt::format("{} of finalist {}", what, k), {}};
+      if (rigidity) {
+        // The candidate's images have distance rows on T now (polish_samples leaves them).
+        for (const Keeping& earlier : keeping) {
+          double apart = 0;
+          for (int e = 0; e < extremities && e < static_cast<int>(c.polished.map.size()); ++e) {
+            const auto ue = static_cast<std::size_t>(e);
+            apart = std::max(apart, T->g(c.polished.map[ue].target, earlier.polished.map[ue].target));
+          }
+          c.apart.push_back(apart / T->sampling_radius);
+        }
+      }
+      ranked_candidates.push_back({c.polished.distortion / T->mean_edge, c.rigidity});
+      keeping.push_back(std::move(c));
+      leader = rank_keeping().winner;
     };
     // select_sweeps below max_sweeps screens the candidates with fewer sweeps and finishes only the
     // winner; it is faster but less sure (3 sweeps: FAUST mean D_grd 8.6 -> 12.9, NOTES.md 19).
     // Each polished candidate leaves a distance row on T for every image (#V doubles each: 24 MB a
-    // candidate at 60K vertices). Once a candidate has lost it is never needed again, so after each
-    // one only the rows from before the selection and those of the best candidate so far are kept.
+    // candidate at 60K vertices). After each candidate only the rows from before the selection and
+    // those of the winner so far are kept; a candidate that wins later gets its rows back below.
     const std::vector<int> rows_before = T->extra_row_vertices();
+    auto rows_of = [](std::vector<int>& out, const DenseRun& run, const PolishResult* polished) {
+      for (const VertexMatch& m : run.anchors) out.push_back(m.target);
+      for (const VertexMatch& m : run.triplet) out.push_back(m.target);
+      if (polished)
+        for (const VertexMatch& m : polished->map) out.push_back(m.target);
+    };
     auto drop_losers = [&] {
       std::vector<int> keep = rows_before;
-      for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
-      for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
-      if (have_polished)
-        for (const VertexMatch& m : best_polished.map) keep.push_back(m.target);
+      if (!keeping.empty()) rows_of(keep, keeping[leader].run, &keeping[leader].polished);
+      else if (have_fallback) rows_of(keep, fallback_run, fallback_polished ? &*fallback_polished : nullptr);
       T->retain_rows(keep);
     };
     PolishOptions screen = o.polish;
@@ -534,14 +576,45 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         }
       }
     }
+    std::string winner_what;
+    double winner_rigidity = 0;
+    if (!keeping.empty()) {
+      const CandidateRanking ranking = rank_keeping();
+      if (rigidity && o.detail)
+        for (std::size_t c = 0; c < ranking.founder.size(); ++c) {
+          std::vector<std::size_t> members;
+          for (std::size_t i = 0; i < keeping.size(); ++i)
+            if (ranking.class_of[i] == static_cast<int>(c)) members.push_back(i);
+          detail(fmt::format("rigidity class {}: candidates {}, key {:.3f} edges{}", c, fmt::join(members, " "), ranking.key[c],
+                             ranking.founder[c] == ranking.winner ? " (wins)" : ""));
+        }
+      Keeping& w = keeping[ranking.winner];
+      best_run = std::move(w.run);
+      best_polished = std::move(w.polished);
+      have_polished = true;
+      chosen = w.finalist;
+      winner_what = w.what;
+      winner_rigidity = w.rigidity;
+    } else {
+      best_run = std::move(fallback_run);
+      have_polished = fallback_polished.has_value();
+      if (have_polished) best_polished = std::move(*fallback_polished);
+      chosen = fallback_finalist;
+      winner_what = fallback_what;
+    }
+    // The winner's rows, if it lost them while another led.
+    std::vector<int> winner_rows;
+    rows_of(winner_rows, best_run, have_polished ? &best_polished : nullptr);
+    T->ensure_rows(winner_rows);
+    const bool best_passes = !keeping.empty();
     say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
                     "{:.2f}{}{}",
-                    checked, polished_runs, passing, winner_what, best_run.orientation,
-                    best_passes ? fmt::format(", polished distortion {:.2f} edges", best_distortion / T->mean_edge)
+                    checked, polished_runs, keeping.size(), winner_what, best_run.orientation,
+                    best_passes ? fmt::format(", polished distortion {:.2f} edges", best_polished.distortion / T->mean_edge)
                                 : std::string(", none keeps the orientation"),
-                    rigidity && best_passes ? fmt::format(", extremity rigidity {:.3f} edges ({:.2f} s)", best_rigidity, rigidity_seconds)
+                    rigidity && best_passes ? fmt::format(", extremity rigidity {:.3f} edges ({:.2f} s)", winner_rigidity, rigidity_seconds)
                                             : std::string()));
-    r.extremity_rigidity = best_passes ? best_rigidity : 0.0;
+    r.extremity_rigidity = best_passes ? winner_rigidity : 0.0;
   } else {
     // If the dense map of the best finalist reverses the winding of most sample triangles, the next
     // finalists are tried and the first one that keeps it (or else the one that keeps it best) wins.
@@ -720,6 +793,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"fold_guard", o.fold_guard},
       {"trusted_twins", r.trusted_twins},
       {"rigidity_weight", o.rigidity_weight},
+      {"rigidity_class_radii", r.rigidity_class_radii},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},

@@ -515,6 +515,22 @@ TunnelPair tunnel_figure_pair() {
   return p;
 }
 
+// The demo's clean pair (rest pose against bent pose, the README's first command). Its limbs are
+// near rigid tubes, so every candidate's extremity rigidity is about 0; among the right placements two
+// polished badly (rigidity 0.065), and with a class's mean rigidity those two let a flip win (D_grd
+// 44.0; NOTES.md section 41). With the median the right map wins.
+TEST(Matcher, DemoFigurePairIsRight) {
+  FigureOptions options;
+  const Mesh rest = articulated_figure(options);
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  std::vector<std::pair<int, int>> truth;
+  for (int v = 0; v < rest.num_vertices(); ++v) truth.emplace_back(v, v);
+  const EvalResult e = evaluate_map(bent, match(rest, bent, {}).map, truth);
+  EXPECT_LT(e.d_grd, 2.0);
+  EXPECT_LT(e.unmatched_share, 0.02);
+}
+
 TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
   // The hand-to-hip tunnel makes the left hand less extreme: on the tunnel shape it drops out of the
   // first five farthest-point samples and no permutation of the five has three right matches. With two
@@ -634,9 +650,13 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   EXPECT_FALSE(r.ratio_filter);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
   EXPECT_EQ(r.orientation_threshold, 0.55);
+  EXPECT_EQ(r.rigidity_class_radii, o.rigidity_class_radii_under_noise);
+  EXPECT_EQ(match_report(r, o).at("parameters").at("rigidity_class_radii"), o.rigidity_class_radii_under_noise);
   const MatchResult clean = match(holed, holed, o);
   EXPECT_TRUE(clean.ratio_filter);
   EXPECT_EQ(clean.orientation_threshold, 0.45);
+  EXPECT_EQ(clean.rigidity_class_radii, o.rigidity_class_radii);
+  EXPECT_NE(o.rigidity_class_radii, o.rigidity_class_radii_under_noise);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,
@@ -644,7 +664,10 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
 // shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
 // default, since the Euler characteristics differ) it is right: 3.65 with 24 % unmatched, 3.76 with
 // 9.8 % without the filter (the default; NOTES.md sections 23 and 25); 6.0 with 11 % since the
-// extremity rigidity chose another right candidate (NOTES.md section 40).
+// extremity rigidity chose another right candidate (NOTES.md section 40). Its extremities lie within
+// 1.2 sampling radii of the better one's: ranked by rigidity classes (selection.h), as on pairs of one
+// topology, the better one wins (3.54 with 10 %), but under noise the classes are off by default
+// (NOTES.md section 41).
 TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const auto p = real_pair("shortcut", "human_with_shortcut", "shape44", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/shortcut";
@@ -653,6 +676,9 @@ TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.d_grd, 7.0);
   EXPECT_LT(e.unmatched_share, 0.15);
+  MatchOptions classes;
+  classes.rigidity_class_radii_under_noise = 2;
+  EXPECT_LT(evaluate_map(p->target, match(p->source, p->target, classes).map, p->truth).d_grd, 4.5);
   MatchOptions paper;  // the paper's extremities and brute force (with the plain-geodesic scoring
   paper.extremities = ExtremityChoice::Farthest;  // as well, the default, farthest points give 5.15)
   paper.brute_score = MatchOptions::BruteScore::Reodesic;

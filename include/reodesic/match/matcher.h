@@ -163,6 +163,18 @@ struct MatchOptions {
   // noise) 28.02 / 20.43 / 12.08 / 14.13, SHREC'19 8.91 / 6.82 / 6.87 / 10.67, TOSCA 7.46 / 7.24 /
   // 7.24 / 7.10, FAUST 2.39 / 2.43 / 2.43 / 2.43.
   double rigidity_weight = 20;
+  // The rigidity tells which extremity goes where, not where exactly: it ranks classes of candidates
+  // whose extremities' images all lie within this many target sampling radii of their class founder's,
+  // and within a class the lowest distortion wins (selection.h; 0: every candidate its own class).
+  // Right candidates of one class lie within 1.2 radii of each other (the shortcut pair against
+  // shape44), a swapped extremity 4-10 radii away (NOTES.md section 41).
+  double rigidity_class_radii = 2.0;
+  // The same where the Euler characteristics or the boundary loops differ. There the polished
+  // distortion carries the noise's shortcuts, and the rigidity, which is local, is the better judge
+  // between placements of one class: by classes TOPKIDS went 12.62 -> 12.75 (kid04 4.84 -> 6.47),
+  // SCAPE with 3 tunnels 15.84 -> 16.04, though the shortcut set gained (3.44 -> 2.59). So by default
+  // every candidate is its own class there (NOTES.md section 41).
+  double rigidity_class_radii_under_noise = 0.0;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
@@ -207,6 +219,7 @@ struct MatchResult {
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
+  double rigidity_class_radii = 0;      // as used for this pair (see rigidity_class_radii_under_noise)
   double orientation_threshold = 0.5;   // the flip check's threshold as used for this pair
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
   int sparse_rankings = 1;              // 2 where the finalists came from both rankings of the sparse maps

@@ -1,0 +1,47 @@
+#pragma once
+// The selection's ranking of the candidates that keep the orientation (matcher stage 5; not in the
+// paper; NOTES.md section 41).
+//
+// Each candidate has a polished distortion and an extremity rigidity (rigidity.h). The rigidity tells
+// which extremity goes where (the body turned 180 degrees sends each hand onto its mirror image, 0.1-0.15
+// edges worse each), but not where exactly: between candidates that send every extremity to the same
+// place it varies by up to 0.07 edges (SCAPE 003->004 with tunnels: 0.70 and 0.77 for two right
+// placements), which at weight 20 outweighs distortion differences of a whole edge (FAUST 004->005,
+// the shortcut pair against shape44: the rigidity picked the worse of two right candidates). So the
+// candidates are grouped by where their extremities go, and the rigidity ranks the groups only:
+// - classes are formed in the order of distortion: each candidate joins the first class whose
+//   founder (its lowest distortion) sends every extremity within `class_radii` sampling radii of
+//   the candidate's image, else it founds a class;
+// - a class's key is its founder's distortion plus `weight` times the median rigidity of its
+//   members: an estimate of how well that assignment of the extremities fits, less tied to where
+//   exactly each member put the tips (the lowest rigidity instead paired one member's distortion with
+//   another's fit: SCAPE 003->004 turned, 6.5 -> 24.6; the mean let two badly polished members sink
+//   the right class of the embedded demo, 1.2 -> 44.0);
+// - the founder of the class with the lowest key wins.
+// With class_radii 0 every candidate is its own class (distortion + weight x rigidity each); with
+// weight 0 the lowest distortion wins.
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+namespace reodesic {
+
+struct RankedCandidate {
+  double distortion = 0;  // polished distortion, target mean edges
+  double rigidity = 0;    // extremity rigidity, target mean edges
+};
+
+struct CandidateRanking {
+  std::size_t winner = 0;
+  std::vector<int> class_of;       // per candidate: its class (classes numbered by founding)
+  std::vector<std::size_t> founder;  // per class: its founder
+  std::vector<double> key;           // per class
+};
+
+// `apart(i, j)`: the farthest extremity's distance between candidates i's and j's images, in sampling
+// radii (asked only for i != j). Ties go to the candidate that comes first. Needs one candidate at least.
+CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
+                        const std::function<double(std::size_t, std::size_t)>& apart, double weight,
+                        double class_radii);
+
+}  // namespace reodesic

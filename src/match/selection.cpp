@@ -1,0 +1,54 @@
+#include "reodesic/match/selection.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "reodesic/core/errors.h"
+
+namespace reodesic {
+namespace {
+
+double median(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+}  // namespace
+
+CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
+                        const std::function<double(std::size_t, std::size_t)>& apart, double weight,
+                        double class_radii) {
+  if (candidates.empty()) throw Error("internal: rank_candidates needs a candidate");
+  std::vector<std::size_t> order(candidates.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return candidates[a].distortion < candidates[b].distortion;
+  });
+  CandidateRanking r;
+  r.class_of.assign(candidates.size(), -1);
+  std::vector<std::vector<double>> rigidities;  // per class: its members'
+  for (const std::size_t i : order) {
+    int joined = -1;
+    if (class_radii > 0)
+      for (std::size_t c = 0; c < r.founder.size() && joined < 0; ++c)
+        if (apart(r.founder[c], i) <= class_radii) joined = static_cast<int>(c);
+    if (joined < 0) {
+      joined = static_cast<int>(r.founder.size());
+      r.founder.push_back(i);
+      rigidities.emplace_back();
+    }
+    r.class_of[i] = joined;
+    rigidities[static_cast<std::size_t>(joined)].push_back(candidates[i].rigidity);
+  }
+  std::size_t best = 0;
+  for (std::size_t c = 0; c < r.founder.size(); ++c) {
+    r.key.push_back(candidates[r.founder[c]].distortion + weight * median(rigidities[c]));
+    // Classes are founded in the order of distortion; a tie in key goes to the founder that came first.
+    if (c > 0 && (r.key[c] < r.key[best] || (r.key[c] == r.key[best] && r.founder[c] < r.founder[best]))) best = c;
+  }
+  r.winner = r.founder[best];
+  return r;
+}
+
+}  // namespace reodesic
