@@ -142,8 +142,8 @@ TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
 }
 
 TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
-  // Issue #3: one progress line per stage. The selection's candidates (every finalist and twin) are
-  // the detail channel's (`match --verbose`).
+  // Issue #3: one progress line per stage. The selection's candidates (every finalist and twin) and
+  // its rigidity classes (selection.h) are the detail channel's (`match --verbose`).
   const Mesh m = test::spiky_sphere(4);
   std::vector<std::string> lines, details;
   MatchOptions o;
@@ -154,7 +154,14 @@ TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
   ASSERT_EQ(lines.size(), stages.size());
   for (std::size_t k = 0; k < stages.size(); ++k) EXPECT_EQ(lines[k].rfind(stages[k], 0), 0u) << lines[k];
   ASSERT_FALSE(details.empty());
-  for (const std::string& d : details) EXPECT_NE(d.find(" of finalist "), std::string::npos) << d;
+  int classes = 0;
+  for (const std::string& d : details) {
+    const bool is_class = d.rfind("rigidity class ", 0) == 0;
+    classes += is_class;
+    EXPECT_TRUE(is_class || d.find(" of finalist ") != std::string::npos) << d;
+  }
+  EXPECT_GE(classes, 1);
+  EXPECT_EQ(details.back().rfind("rigidity class ", 0), 0u) << "the classes close the selection's detail";
 }
 
 TEST(Matcher, SeamCopiesAreWeldedAndMapLikeTheirVertex) {
