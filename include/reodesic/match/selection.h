@@ -5,9 +5,9 @@
 // Each candidate has a polished distortion and an extremity rigidity (rigidity.h). The rigidity tells
 // which extremity goes where (the body turned 180 degrees sends each hand onto its mirror image, 0.1-0.15
 // edges worse each), but not where exactly: between candidates that send every extremity to the same
-// place it varies by up to 0.07 edges (SCAPE 003->004 with tunnels: 0.70 and 0.77 for two right
-// placements), which at weight 20 outweighs distortion differences of a whole edge (FAUST 004->005,
-// the shortcut pair against shape44: the rigidity picked the worse of two right candidates). So the
+// place it varies by 0.1 edges (FAUST 004->005: 0.18-0.28 over ten right candidates within 2 sampling
+// radii of each other), which at weight 20 outweighs distortion differences of a whole edge (there and
+// on the shortcut pair against shape44 the rigidity picked the worse of two right candidates). So the
 // candidates are grouped by where their extremities go, and the rigidity ranks the groups only:
 // - classes are formed in the order of distortion: each candidate joins the first class whose
 //   founder (its lowest distortion) sends every extremity within `class_radii` sampling radii of
@@ -19,7 +19,9 @@
 //   the right class of the embedded demo, 1.2 -> 44.0);
 // - the founder of the class with the lowest key wins.
 // With class_radii 0 every candidate is its own class (distortion + weight x rigidity each); with
-// weight 0 the lowest distortion wins.
+// weight 0 the lowest distortion wins. The matcher uses class_radii 0 under topological noise, where
+// the local rigidity judges placements of one class better than the distortion does
+// (MatchOptions::rigidity_class_radii_under_noise).
 #include <cstddef>
 #include <functional>
 #include <vector>
