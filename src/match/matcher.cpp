@@ -464,7 +464,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     };
     std::vector<Keeping> keeping;
     std::vector<RankedCandidate> ranked_candidates;
-    std::size_t leader = 0;  // the winner so far among `keeping`
+    CandidateRanking ranking;  // of `keeping` so far; its winner leads
     // A candidate that fails the flip check can only win when none passes, and then by orientation:
     // it needs no polishing here (`polished` empty); the winner is polished below either way.
     DenseRun fallback_run;
@@ -522,7 +522,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       }
       ranked_candidates.push_back({c.polished.distortion / T->mean_edge, c.rigidity});
       keeping.push_back(std::move(c));
-      leader = rank_keeping().winner;
+      ranking = rank_keeping();
     };
     // select_sweeps below max_sweeps screens the candidates with fewer sweeps and finishes only the
     // winner; it is faster but less sure (3 sweeps: FAUST mean D_grd 8.6 -> 12.9, NOTES.md 19).
@@ -538,7 +538,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     };
     auto drop_losers = [&] {
       std::vector<int> keep = rows_before;
-      if (!keeping.empty()) rows_of(keep, keeping[leader].run, &keeping[leader].polished);
+      if (!keeping.empty()) rows_of(keep, keeping[ranking.winner].run, &keeping[ranking.winner].polished);
       else if (have_fallback) rows_of(keep, fallback_run, fallback_polished ? &*fallback_polished : nullptr);
       T->retain_rows(keep);
     };
@@ -579,7 +579,6 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     std::string winner_what;
     double winner_rigidity = 0;
     if (!keeping.empty()) {
-      const CandidateRanking ranking = rank_keeping();
       if (rigidity && o.detail)
         for (std::size_t c = 0; c < ranking.founder.size(); ++c) {
           std::vector<std::size_t> members;
