@@ -253,6 +253,19 @@ std::optional<RealPair> real_pair(const std::string& set, const std::string& sou
                   read_truth(dir / "truth" / (source + "__" + target + ".txt"))};
 }
 
+// The finalists' places before session 16: 6 of the plain-geodesic ranking per brute-force scoring,
+// and 2 of the reodesic ranking only where the Euler characteristics differ. Since then every pair
+// gets 12 and 6, and several pairs that show what a later stage (the twins, the guards, the flip
+// check) is for are right even without it: their tests show it with the narrower selection it was
+// built against, and check the default's map as well.
+MatchOptions session15_places(MatchOptions o = {}) {
+  o.select_refined = 6;
+  o.orientation_tries = 6;
+  o.sparse_ranking = MatchOptions::SparseRanking::BothWhenTopologyDiffers;
+  o.reodesic_ranking_places = 2;
+  return o;
+}
+
 TEST(Matcher, RealScapePairWithinBound) {
   const auto p = real_pair("scape", "mesh000", "mesh001", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/scape";
@@ -294,8 +307,9 @@ TEST(Matcher, RealShrecPairNeedsTheFlipCheckAtChanceLevel) {
   const MatchResult r = match(p->source, p->target, {});
   EXPECT_EQ(r.orientation_threshold, 0.5);
   EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 8.0);
-  // At 0.7, without the extremity rigidity (which since session 14 makes it right there too: 7.6).
-  MatchOptions strict;
+  // At 0.7, without the extremity rigidity (which since session 14 makes it right there too: 7.6),
+  // and with session 15's finalists' places (with today's 12 the right map wins at 0.7 too: 4.8).
+  MatchOptions strict = session15_places();
   strict.orientation_threshold = 0.7;
   strict.rigidity_weight = 0;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, strict).map, p->truth).d_grd, 30.0);
@@ -319,20 +333,24 @@ TEST(Matcher, RealHorseWithSevenExtremitiesNeedsTheFinalistScreen) {
 // TOSCA dog0 -> dog1: the winner's polished samples fold twice (a hind paw on the tail tip, a hind-leg
 // sample on a tail sample; 127 and 81 edges off). The tail tips' HKS agree and the paw's does not, so
 // the guard sends the paw away; re-polished, no fold is left and fewer vertices stay unmatched
-// (26.6 -> 22.5 %, D_grd 6.02 -> 5.75).
+// (26.6 -> 22.5 %, D_grd 6.02 -> 5.75). With session 16's finalists' places another right candidate
+// wins whose samples do not fold (D_grd 6.08, 22.4 %), so the guard is shown with session 15's.
 TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   const auto p = real_pair("tosca", "dog0", "dog1", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
-  MatchOptions off;
+  MatchOptions off = session15_places();
   off.fold_guard = false;
   const MatchResult a = match(p->source, p->target, off);
-  const MatchResult b = match(p->source, p->target, MatchOptions{});
+  const MatchResult b = match(p->source, p->target, session15_places());
   EXPECT_GT(a.folds, 0);
   EXPECT_EQ(a.folds, b.folds);  // the same selection: the guard acts on the winner only
   const EvalResult ea = evaluate_map(p->target, a.map, p->truth), eb = evaluate_map(p->target, b.map, p->truth);
   EXPECT_LT(eb.unmatched_share, ea.unmatched_share - 0.03);
   EXPECT_LT(eb.d_grd, ea.d_grd);
   EXPECT_LT(eb.d_grd, 6.5);
+  const EvalResult today = evaluate_map(p->target, match(p->source, p->target, MatchOptions{}).map, p->truth);
+  EXPECT_LT(today.d_grd, 6.5);
+  EXPECT_LT(today.unmatched_share, 0.25);
 }
 
 // TOPKIDS kid02 -> kid00: kid02's hand is glued to its hip, so its extremities are two feet, the
@@ -390,7 +408,9 @@ TEST(Matcher, RealFaustPairNeedsTheTrustedTwin) {
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_LT(e.d_grd, 5.0);
-  MatchOptions never;
+  // Without the trusted twin, with session 15's places (with today's, a finalist from another
+  // initialisation is right without it: 3.1).
+  MatchOptions never = session15_places();
   never.trusted_twins = MatchOptions::TrustedTwins::Never;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, never).map, p->truth).d_grd, 30.0);
 }
@@ -418,15 +438,19 @@ TEST(Matcher, RealScapeTurnLosesByExtremityRigidity) {
 
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
 // hands' HKS agree, so the fold guard leaves it. Undoing the mirror fold each way, the lower objective
-// sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after.
+// sends the wrong one to the free hand: 5.7 % of the vertices unmatched before, 0.6 % after (with
+// session 15's finalists' places). With session 16's another right candidate wins, 2.6 % unmatched.
 TEST(Matcher, RealCentaurMirrorFoldIsUndone) {
   const auto p = real_pair("tosca", "centaur0", "centaur1", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
-  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  const MatchResult r = match(p->source, p->target, session15_places());
   EXPECT_GE(r.mirror_folds, 1);
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.unmatched_share, 0.02);
   EXPECT_LT(e.d_grd, 5.5);
+  const EvalResult today = evaluate_map(p->target, match(p->source, p->target, MatchOptions{}).map, p->truth);
+  EXPECT_LT(today.unmatched_share, 0.04);
+  EXPECT_LT(today.d_grd, 5.5);
 }
 
 }  // namespace
@@ -609,7 +633,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   // The paper's filter and brute force, and the finalists ranked by plain geodesics alone: the
   // plain-geodesic scoring finds the right permutation (1.1 % unmatched, no fold), and so does the
   // reodesic ranking (no fold, 8.1 % unmatched; NOTES.md section 34).
-  MatchOptions paper_filter;
+  MatchOptions paper_filter = session15_places();
   paper_filter.ratio_filter_under_noise = true;
   paper_filter.brute_score = MatchOptions::BruteScore::Reodesic;
   paper_filter.sparse_ranking = MatchOptions::SparseRanking::Geodesic;

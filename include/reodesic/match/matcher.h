@@ -87,8 +87,15 @@ struct MatchOptions {
   // can have a tiny mean distortion by chance. Not in the paper.
   int min_sparse_matches = 25;
   // The best sparse maps by D_iso that are refined before the final choice, by refined D_iso (1 = the
-  // paper: refine the D_iso winner only). Not in the paper; see the matcher's stage 4.
-  int select_refined = 6;
+  // paper: refine the D_iso winner only). Not in the paper; see the matcher's stage 4. 12 since
+  // session 16 (6 before): with the extremity rigidity and its classes (selection.h) the selection
+  // no longer lets more wrong candidates win as it did in session 7 (10 finalists then: SCAPE 18.9 ->
+  // 22.9), and the right initialisation's best maps are often 7th-12th by D_iso. SHREC'19 shape44 ->
+  // shape24 and shape17 -> shape23 (the right extremity map is the 3rd brute-force map; 50.0 and 40.0
+  // -> 5.0 and 4.0). With the both-ways ranking below (NOTES.md section 42), mean D_grd against 6:
+  // SHREC'19 8.72 -> 4.21, SCAPE 7.08 -> 6.11, tosca-remeshed 3.53 -> 2.86, FAUST 2.39 -> 2.31, SCAPE
+  // with 3 tunnels 15.84 -> 12.61; TOPKIDS 12.62 -> 12.96 and TOSCA 7.46 -> 7.63 lose a little.
+  int select_refined = 12;
   // Finalists from different initialisations (the best sparse map of each), not the best maps overall.
   bool diverse_finalists = false;
   // Sparse maps whose orientation agreement (correspondence.h) is below this are finalists only when
@@ -109,12 +116,18 @@ struct MatchOptions {
   // beside the `select_refined` of the plain-geodesic one, and the polished selection chooses among
   // all of them. Not in the paper; mean D_grd against Geodesic (NOTES.md section 34): TOPKIDS 22.05
   // -> 17.80 (kid01 57.3 -> 6.1, kid13 42.8 -> 36.0, kid14 26.8 -> 21.1; with 1 / 3 / 6 places 21.11 /
-  // 17.89 / 18.36), SCAPE with 3 tunnels 28.02 and shortcut 2.64 -> 2.59. Both everywhere (6 places)
-  // would change the clean sets too: SCAPE 18.21 -> 14.84 but FAUST 6.97 -> 12.04, TOSCA 7.46 ->
-  // 14.09, SHREC'19 8.91 -> 11.37, so the clean pairs keep Geodesic.
+  // 17.89 / 18.36), SCAPE with 3 tunnels 28.02 and shortcut 2.64 -> 2.59. In session 12 both
+  // everywhere (6 places) cost the clean sets (FAUST 6.97 -> 12.04, TOSCA 7.46 -> 14.09, SHREC'19
+  // 8.91 -> 11.37), so they kept Geodesic. With the rigidity classes that no longer holds, and since
+  // session 16 every pair gets both (Both, 6 places, beside 12 of the plain-geodesic ranking): on
+  // SCAPE 004->005 the right initialisation's best map is 5th by reodesic D_iso and 34th by plain
+  // geodesics (22.6 -> 7.3). Against 12 places of Geodesic alone: SCAPE 6.42 -> 6.11, TOSCA 9.52 ->
+  // 7.63 (the dog 17.4 -> 6.1), SHREC'19 4.15 -> 4.21, TOPKIDS 13.64 -> 12.96. The paper's ranking
+  // alone (Reodesic) is worse on every human set: FAUST 4.46, SHREC'19 8.79, TOSCA 14.09 (NOTES.md
+  // section 42).
   enum class SparseRanking { Reodesic, Geodesic, Both, BothWhenTopologyDiffers };
-  SparseRanking sparse_ranking = SparseRanking::BothWhenTopologyDiffers;
-  int reodesic_ranking_places = 2;
+  SparseRanking sparse_ranking = SparseRanking::Both;
+  int reodesic_ranking_places = 6;
   // How the brute-force permutations are scored (Section 4.5). The paper's D_iso takes on-the-fly
   // reodesics through each permutation's own first three matches. Where a glued limb moves an
   // extremity (TOPKIDS kid02: a hand on the hip, so that an elbow and the chin become extremities and
@@ -136,7 +149,7 @@ struct MatchOptions {
   // Symmetric-flip check by orientation (see the matcher's stage 5): how many refined finalists may be
   // taken to the dense map, and the share of sample triangles whose winding must agree to accept one.
   bool orientation_check = true;
-  int orientation_tries = 6;
+  int orientation_tries = 12;  // per brute-force scoring and sparse ranking; 6 before session 16, with 6 finalists' places
   // 0.5, chance level, since session 8 (0.7 before): with the polished selection the threshold only
   // keeps mirror images (dense agreement 0.1-0.3) out, and right maps of coarse or far-from-isometric
   // pairs keep 0.55-0.65 (SHREC'19 shape1 -> shape44: 0.62, the truth 0.96). Mean D_grd at 0.7 / 0.6 /
