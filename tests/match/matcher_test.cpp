@@ -298,6 +298,36 @@ TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   EXPECT_EQ(e.unmatched_share, before.unmatched_share);
 }
 
+// SHREC'19 shape44 -> shape24: the right extremity map is the 3rd brute-force map, and its sparse maps
+// are 7th-12th by plain-geodesic D_iso, so with 6 finalists' places none was refined and a flip won
+// (50.0). With 12 its best map refines lowest of all and wins (5.0; NOTES.md section 42).
+TEST(Matcher, RealShrecPairNeedsTwelveFinalists) {
+  const auto p = real_pair("shrec19", "shape44", "shape24", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/shrec19";
+  const MatchOptions defaults;
+  ASSERT_EQ(defaults.select_refined, 12);
+  const EvalResult e = evaluate_map(p->target, match(p->source, p->target, defaults).map, p->truth);
+  EXPECT_LT(e.d_grd, 8.0);
+  EXPECT_LT(e.unmatched_share, 0.2);
+  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, session15_places()).map, p->truth).d_grd, 30.0);
+}
+
+// SCAPE 004->005: the right extremity map's best sparse map is 5th by reodesic D_iso but 34th by
+// plain-geodesic D_iso, so only the reodesic ranking's places, which every pair gets since session
+// 16, make it a finalist (22.6 -> 7.3; 10.9 with 12 places of the plain-geodesic ranking alone).
+TEST(Matcher, RealScapePairNeedsTheReodesicRankingToo) {
+  const auto p = real_pair("scape", "mesh004", "mesh005", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchResult r = match(p->source, p->target, MatchOptions{});
+  EXPECT_EQ(r.sparse_rankings, 2);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.d_grd, 9.0);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  MatchOptions geodesic;
+  geodesic.sparse_ranking = MatchOptions::SparseRanking::Geodesic;
+  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, geodesic).map, p->truth).d_grd, 10.0);
+}
+
 // SHREC'19 shape1 -> shape44 (4,706 and 6,890 vertices, each its own connectivity): the finalists with
 // the right triplet keep the orientation at only 0.29-0.60 (the truth 0.96), so at the flip check's
 // old threshold, 0.7, a composition of flips won (44.2); at 0.5 the right map does (6.1).
