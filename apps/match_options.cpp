@@ -42,7 +42,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--diverse-finalists", o.diverse_finalists, "refined finalists from different initialisations (the best sparse map of each)")->capture_default_str();
   app.add_option("--finalist-orientation", o.finalist_min_orientation, "sparse maps with a lower orientation agreement (mirror images) become finalists only if too few others are left (0: no screen)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--min-sparse", o.min_sparse_matches, "matches a sparse map needs to compete in the D_iso selection")->capture_default_str();
-  app.add_option("--orientation-tries", o.orientation_tries, "finalists tried when a dense map reverses the orientation (flip check; 1 = off)")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--orientation-tries", o.orientation_tries, "refined finalists taken to the flip check and the polished selection, per brute-force scoring and sparse ranking")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--select-polished", o.select_polished, "polish every finalist (and its reflected twin) and keep the lowest polished distortion that keeps the orientation")->capture_default_str();
   app.add_option("--select-sweeps", o.select_sweeps, "with --select-polished: polishing sweeps per candidate")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--rigidity-weight", o.rigidity_weight, "with --select-polished: rank the candidates by polished distortion plus this weight times the extremities' rigidity residual (0: off)")->capture_default_str()->check(CLI::NonNegativeNumber);
