@@ -80,6 +80,56 @@ void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop
   }
 }
 
+// Distances alone (no predecessor tree, no early stop) by a bucket queue: Dial's algorithm for real
+// lengths. Bucket b holds the vertices whose tentative distance lies in [b w, (b + 1) w), w just under
+// the shortest edge, so every vertex in the lowest non-empty bucket is final (a shorter path to it would
+// pass a vertex at least one shortest edge nearer, in an earlier bucket, settled and relaxed already)
+// and a bucket is settled in any order, without a heap. Every tentative distance lies within the
+// longest edge of the current bucket, so a ring of ceil(longest / w) + 2 buckets holds them all. The
+// distances are the heap's bit for bit: each is the least of the same sums. Ties settle in another
+// order, though, so predecessor trees and early stops keep the heap. A full run on a 12.5K-vertex SCAPE
+// mesh: 1.60 -> 0.88 ms; a 60K-vertex KIDS mesh: 8.9 -> 6.7 ms (NOTES.md section 43).
+// Returns false (and leaves `dist` to the heap) when the ring would be too large for the graph:
+// an edge of zero length, or lengths that differ by more than about #V times.
+bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
+  const int n = graph.num_vertices();
+  if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return false;
+  const double width = 0.999 * graph.min_length, inv = 1.0 / width;  // the margin outweighs rounding
+  const double span = std::ceil(graph.max_length * inv) + 2;
+  if (!(span <= 4.0 * n + 1024)) return false;
+  const auto ring = static_cast<std::size_t>(span);
+  thread_local std::vector<std::vector<int>> buckets;
+  thread_local std::vector<char> settled;
+  if (buckets.size() < ring) buckets.resize(ring);
+  settled.assign(static_cast<std::size_t>(n), 0);
+  std::fill(dist, dist + n, kUnreachable);
+  std::size_t pending = 1;  // entries in the ring, stale ones included
+  dist[source] = 0.0;
+  buckets[0].push_back(source);
+  for (std::size_t b = 0; pending > 0; ++b) {
+    std::vector<int>& here = buckets[b % ring];
+    // Relaxing from this bucket only fills later ones (every edge is longer than w), so `here` does
+    // not grow while it is read.
+    for (const int u : here) {
+      if (settled[static_cast<std::size_t>(u)]) continue;
+      settled[static_cast<std::size_t>(u)] = 1;
+      const double d = dist[u];
+      for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+        const int w = graph.neighbors[static_cast<std::size_t>(e)];
+        const double nd = d + graph.lengths[static_cast<std::size_t>(e)];
+        if (nd < dist[w]) {
+          dist[w] = nd;
+          buckets[static_cast<std::size_t>(nd * inv) % ring].push_back(w);
+          ++pending;
+        }
+      }
+    }
+    pending -= here.size();
+    here.clear();
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<double> dijkstra(const EdgeGraph& graph, int source, std::span<const int> stop_after,
@@ -88,6 +138,7 @@ std::vector<double> dijkstra(const EdgeGraph& graph, int source, std::span<const
   for (int v : stop_after) check_vertex(graph, v, "dijkstra (stop_after)");
   const auto n = static_cast<std::size_t>(graph.num_vertices());
   std::vector<double> dist(n);
+  if (stop_after.empty() && !predecessor && bucket_distances(graph, source, dist.data())) return dist;
   std::vector<int> local;
   std::vector<int>& pred = predecessor ? *predecessor : local;
   pred.resize(n);
@@ -114,21 +165,50 @@ std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius
   if (dist.size() < static_cast<std::size_t>(graph.num_vertices()))
     dist.assign(static_cast<std::size_t>(graph.num_vertices()), kUnreachable);
   std::vector<int> ball;
-  FrontierHeap heap;
   dist[static_cast<std::size_t>(center)] = 0.0;
   ball.push_back(center);
-  heap.push({0.0, center});
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[static_cast<std::size_t>(v)]) continue;
+  // The set of vertices within `radius` does not depend on the order they settle in, so the bucket
+  // queue of bucket_distances serves here too (a vertex whose entry is in a later bucket than its
+  // distance's is stale and skipped); the heap where its ring would be too large.
+  const double width = 0.999 * graph.min_length, inv = 1.0 / width;
+  const double span = std::ceil(graph.max_length * inv) + 2;
+  auto relax = [&](int v, double d, auto&& push) {
     for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
       const int w = graph.neighbors[static_cast<std::size_t>(e)];
       const double nd = d + graph.lengths[static_cast<std::size_t>(e)];
       if (nd > radius || nd >= dist[static_cast<std::size_t>(w)]) continue;
       if (dist[static_cast<std::size_t>(w)] == kUnreachable) ball.push_back(w);
       dist[static_cast<std::size_t>(w)] = nd;
-      heap.push({nd, w});
+      push(w, nd);
+    }
+  };
+  if (graph.min_length > 0 && graph.max_length >= graph.min_length && span <= 4.0 * graph.num_vertices() + 1024) {
+    const auto ring = static_cast<std::size_t>(span);
+    thread_local std::vector<std::vector<int>> buckets;
+    if (buckets.size() < ring) buckets.resize(ring);
+    std::size_t pending = 1;
+    buckets[0].push_back(center);
+    for (std::size_t b = 0; pending > 0; ++b) {
+      std::vector<int>& here = buckets[b % ring];
+      for (const int v : here) {
+        const double d = dist[static_cast<std::size_t>(v)];
+        if (static_cast<std::size_t>(d * inv) != b) continue;  // stale: v moved to an earlier bucket
+        relax(v, d, [&](int w, double nd) {
+          buckets[static_cast<std::size_t>(nd * inv) % ring].push_back(w);
+          ++pending;
+        });
+      }
+      pending -= here.size();
+      here.clear();
+    }
+  } else {
+    FrontierHeap heap;
+    heap.push({0.0, center});
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[static_cast<std::size_t>(v)]) continue;
+      relax(v, d, [&](int w, double nd) { heap.push({nd, w}); });
     }
   }
   for (int v : ball) dist[static_cast<std::size_t>(v)] = kUnreachable;

@@ -51,6 +51,11 @@ EdgeGraph build_edge_graph(const Mesh& mesh) {
     g.lengths[e] = (mesh.V.row(a) - mesh.V.row(b)).norm();
   }
   std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
+  if (!g.lengths.empty()) {
+    const auto [lo, hi] = std::minmax_element(g.lengths.begin(), g.lengths.end());
+    g.min_length = *lo;
+    g.max_length = *hi;
+  }
   return g;
 }
 

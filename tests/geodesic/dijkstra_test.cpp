@@ -328,6 +328,54 @@ TEST(BarycentricGeodesic, WeightsAndAccuracy) {
   EXPECT_LT(worst, 0.12);  // measured 0.083 worst, 0.029 mean over 114 pairs beyond 4 sigma
 }
 
+// Distances alone run on a bucket queue (Dial's algorithm with buckets just under the shortest edge),
+// runs with a predecessor tree on the heap; both must give the same distances bit for bit: on an
+// irregular mesh, on a grid full of exact ties, across components, and where the ring of buckets would
+// be too large (a zero-length edge, lengths far apart), which falls back to the heap.
+TEST(Dijkstra, BucketQueueMatchesTheHeapBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  Mesh bumpy = bumpy_sphere(3);
+  for (int i = 0; i < bumpy.num_vertices(); ++i) bumpy.V.row(i) *= 1.0 + 0.3 * jitter(rng);
+  Mesh two = icosphere(2);  // two components
+  {
+    const int n = two.num_vertices(), f = two.num_faces();
+    two.V.conservativeResize(2 * n, 3);
+    two.V.bottomRows(n) = two.V.topRows(n).rowwise() + Eigen::RowVector3d(5, 0, 0);
+    two.F.conservativeResize(2 * f, 3);
+    two.F.bottomRows(f) = two.F.topRows(f).array() + n;
+  }
+  Mesh zero = icosphere(2);  // a corner of the first face repeated at its place: a zero-length edge
+  zero.V.conservativeResize(zero.num_vertices() + 1, 3);
+  zero.V.row(zero.num_vertices() - 1) = zero.V.row(zero.F(0, 0));
+  zero.F.conservativeResize(zero.num_faces() + 1, 3);
+  zero.F.row(zero.num_faces() - 1) << zero.F(0, 0), zero.F(0, 1), zero.num_vertices() - 1;
+  Mesh spike = grid(6, 6);  // one vertex pulled far out: lengths 1e5 times apart
+  spike.V(0, 2) = 1e5;
+  const Mesh flat = grid(25, 25);
+  for (const Mesh* m : std::vector<const Mesh*>{&bumpy, &flat, &two, &zero, &spike}) {
+    const EdgeGraph g = build_edge_graph(*m);
+    ASSERT_GE(g.max_length, g.min_length);
+    for (int source : {0, g.num_vertices() / 3, g.num_vertices() - 1}) {
+      std::vector<int> pred;
+      const std::vector<double> heap = dijkstra(g, source, {}, &pred);
+      const std::vector<double> buckets = dijkstra(g, source);
+      ASSERT_EQ(heap.size(), buckets.size());
+      for (std::size_t v = 0; v < heap.size(); ++v) ASSERT_EQ(heap[v], buckets[v]) << "vertex " << v << " from " << source;
+      // The ball (buckets as well, or the heap) is the row's vertices within the radius.
+      double farthest = 0;
+      for (double d : heap)
+        if (std::isfinite(d)) farthest = std::max(farthest, d);
+      const double radius = 0.25 * farthest;
+      std::vector<int> within;
+      for (int v = 0; v < g.num_vertices(); ++v)
+        if (heap[static_cast<std::size_t>(v)] <= radius) within.push_back(v);
+      EXPECT_EQ(geodesic_ball(g, source, radius), within);
+    }
+  }
+  EXPECT_EQ(build_edge_graph(zero).min_length, 0.0);  // so its runs took the heap
+}
+
 }  // namespace
 }  // namespace reodesic
 
