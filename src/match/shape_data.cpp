@@ -213,6 +213,8 @@ std::vector<int> ShapeData::extra_row_vertices() const {
   return out;
 }
 
+bool ShapeData::has_row(int vertex) const { return sample_row(vertex) >= 0 || extra_rows_.count(vertex) > 0; }
+
 const double* ShapeData::row(int vertex) const {
   const int r = sample_row(vertex);
   if (r >= 0) return samples.dist.row(r).data();

@@ -61,6 +61,7 @@ class ShapeData {
 
   // Geodesic distances g(anchor, .) from a vertex that is a sample or has been passed to ensure_rows().
   const double* row(int vertex) const;
+  bool has_row(int vertex) const;
   double g(int anchor, int v) const { return row(anchor)[v]; }
   // Computes (in parallel) Dijkstra rows for the vertices that have none yet. Not thread-safe; call it
   // between parallel phases.
