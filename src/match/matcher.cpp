@@ -607,12 +607,12 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     T->ensure_rows(winner_rows);
     const bool best_passes = !keeping.empty();
     say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
-                    "{:.2f}{}{}",
+                    "{:.2f}{}{}{}",
                     checked, polished_runs, keeping.size(), winner_what, best_run.orientation,
                     best_passes ? fmt::format(", polished distortion {:.2f} edges", best_polished.distortion / T->mean_edge)
                                 : std::string(", none keeps the orientation"),
-                    rigidity && best_passes ? fmt::format(", extremity rigidity {:.3f} edges ({:.2f} s)", winner_rigidity, rigidity_seconds)
-                                            : std::string()));
+                    rigidity && best_passes ? fmt::format(", extremity rigidity {:.3f} edges", winner_rigidity) : std::string(),
+                    fmt::format(" ({:.2f} s{})", since(t0), rigidity ? fmt::format(", of which the rigidity {:.2f} s", rigidity_seconds) : std::string())));
     r.extremity_rigidity = best_passes ? winner_rigidity : 0.0;
   } else {
     // If the dense map of the best finalist reverses the winding of most sample triangles, the next
@@ -630,6 +630,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                                           best_run.orientation)
                             : fmt::format("no flip check: finalist 0, orientation agreement {:.2f}", best_run.orientation));
   }
+  r.times.selection = since(t0);
+  t0 = Clock::now();
   // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
   // starting from its supplemented robust map, and the dense map is drawn again from the polished
   // samples, with the winner triplet's targets taken from them.
@@ -863,7 +865,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"extremity_rigidity", r.extremity_rigidity}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
-                {"dense", r.times.dense},         {"total", r.times.total}};
+                {"selection", r.times.selection}, {"dense", r.times.dense}, {"total", r.times.total}};
   return j;
 }
 

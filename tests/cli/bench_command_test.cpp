@@ -91,7 +91,7 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --symmetry each --out '" + csv.string() + "'", log), 0);
   const auto rows = read_rows(csv);
   const auto& row = rows.at("figure_pose0 -> figure_pose1");
-  constexpr std::size_t kD = 3, kMirror = 21, kFlipped = 22;  // d_grd, d_grd_mirrored, flipped
+  constexpr std::size_t kD = 3, kMirror = 22, kFlipped = 23;  // d_grd, d_grd_mirrored, flipped
   ASSERT_GT(row.size(), kFlipped);
   EXPECT_LT(std::stod(row[kD]), 2.0);
   EXPECT_GT(std::stod(row[kMirror]), 10 * std::stod(row[kD]));

@@ -221,8 +221,11 @@ struct MatchOptions {
   std::string source_name = "source", target_name = "target";
 };
 
+// Seconds per stage (Section 4.10). `selection`: the flip check and the polishing of every finalist and
+// twin (stage 5); `dense`: the winner's polishing and the dense map (4.7), which the paper's "dense"
+// holds together with its selection.
 struct StageTimes {
-  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, dense = 0, total = 0;
+  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, dense = 0, total = 0;
 };
 
 struct MatchResult {
