@@ -473,6 +473,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     std::string fallback_what;
     bool have_fallback = false;
     int checked = 0, polished_runs = 0;  // for the stage's progress line
+    std::vector<std::size_t> selection_of_keeping;  // r.selection's index of each candidate in `keeping`
     // The candidates that keep the orientation, ranked (selection.h); without the rigidity (and so
     // without the distances between extremities) by distortion alone.
     auto rank_keeping = [&] {
@@ -498,6 +499,21 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                                       k, from, run.orientation, polished->distortion / T->mean_edge,
                                       passes && rigidity ? fmt::format(", extremity rigidity {:.3f} edges", rigid) : std::string())
                         : fmt::format("fails the flip check: {} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
+      }
+      {
+        SelectionCandidate sc;
+        sc.what = fmt::format("{} of finalist {}", what, k);
+        sc.finalist = k;
+        sc.sparse_candidate = static_cast<int>(refined_finalists[k].job);
+        sc.orientation = run.orientation;
+        sc.passes = passes;
+        if (polished) {
+          sc.distortion = polished->distortion / T->mean_edge;
+          sc.polished = polished->map;
+        }
+        sc.rigidity = rigid;
+        r.selection.push_back(std::move(sc));
+        if (passes) selection_of_keeping.push_back(r.selection.size() - 1);
       }
       if (!passes) {
         if (!keeping.empty() || (have_fallback && run.orientation <= fallback_run.orientation)) return;
@@ -587,6 +603,12 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
           detail(fmt::format("rigidity class {}: candidates {}, key {:.3f} edges{}", c, fmt::join(members, " "), ranking.key[c],
                              ranking.founder[c] == ranking.winner ? " (wins)" : ""));
         }
+      for (std::size_t i = 0; i < keeping.size(); ++i) {
+        SelectionCandidate& sc = r.selection[selection_of_keeping[i]];
+        sc.rigidity_class = ranking.class_of[i];
+        sc.class_key = ranking.key[static_cast<std::size_t>(ranking.class_of[i])];
+        sc.wins = i == ranking.winner;
+      }
       Keeping& w = keeping[ranking.winner];
       best_run = std::move(w.run);
       best_polished = std::move(w.polished);
@@ -595,6 +617,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       winner_what = w.what;
       winner_rigidity = w.rigidity;
     } else {
+      for (SelectionCandidate& sc : r.selection) sc.wins = sc.what == fallback_what;
       best_run = std::move(fallback_run);
       have_polished = fallback_polished.has_value();
       if (have_polished) best_polished = std::move(*fallback_polished);
@@ -834,6 +857,20 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                           {"D_iso_refined", number_or_null(r.sparse_candidates[k].refined_distortion)},
                           {"D_iso_geodesic", number_or_null(r.sparse_candidates[k].geodesic_distortion)}});
   j["sparse_candidates"] = candidates;
+  nlohmann::json selection = nlohmann::json::array();
+  for (const SelectionCandidate& c : r.selection)
+    selection.push_back({{"candidate", c.what},
+                         {"finalist", c.finalist},
+                         {"sparse_candidate", c.sparse_candidate},
+                         {"orientation_agreement", number_or_null(c.orientation)},
+                         {"keeps_orientation", c.passes},
+                         {"polished_distortion_edges", number_or_null(c.distortion)},
+                         {"extremity_rigidity_edges", number_or_null(c.rigidity)},
+                         {"rigidity_class", c.rigidity_class},
+                         {"class_key_edges", number_or_null(c.class_key)},
+                         {"wins", c.wins},
+                         {"polished", pairs_json(c.polished)}});
+  j["selection"] = selection;
   j["refined"] = {{"pairs", pairs_json(r.refined.map)},
                   {"D_iso", number_or_null(r.refined_distortion)},
                   {"trimmed", r.refined.trimmed},

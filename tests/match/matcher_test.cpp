@@ -122,6 +122,36 @@ TEST(Matcher, ReportHoldsOnlyFiniteNumbersAndNullForAnEmptyCandidate) {
   EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
 }
 
+// The report lists every candidate of the selection with what decided it: exactly one wins, it keeps
+// the orientation, its class has the lowest key of the ranked ones, and every candidate ranked is
+// polished, one image per sample.
+TEST(Matcher, ReportListsTheSelectionsCandidatesAndItsWinner) {
+  const Mesh m = test::spiky_sphere(4);
+  const MatchOptions options;
+  const MatchResult r = match(m, test::rigidly_moved(m, 2.5), options);
+  ASSERT_FALSE(r.selection.empty());
+  const nlohmann::json j = match_report(r, options);
+  ASSERT_EQ(j["selection"].size(), r.selection.size());
+  int winners = 0;
+  double lowest_key = std::numeric_limits<double>::infinity();
+  for (const SelectionCandidate& c : r.selection)
+    if (c.passes) {
+      EXPECT_GE(c.rigidity_class, 0);
+      EXPECT_EQ(c.polished.size(), r.polished.map.size()) << c.what;
+      lowest_key = std::min(lowest_key, c.class_key);
+    } else {
+      EXPECT_EQ(c.rigidity_class, -1);
+    }
+  for (const SelectionCandidate& c : r.selection)
+    if (c.wins) {
+      ++winners;
+      EXPECT_TRUE(c.passes);
+      EXPECT_EQ(c.class_key, lowest_key);
+      EXPECT_NEAR(c.rigidity, r.extremity_rigidity, 1e-12);
+    }
+  EXPECT_EQ(winners, 1);
+}
+
 TEST(Matcher, TargetWoundTheOtherWayGivesTheSameMap) {
   // The flip check reads normals from the face winding; a target written with the opposite winding
   // convention is the same surface and must give the same map (before orient.h: the right map failed

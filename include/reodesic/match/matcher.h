@@ -228,6 +228,23 @@ struct StageTimes {
   double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, dense = 0, total = 0;
 };
 
+// One candidate of the selection (stage 5): a refined finalist's dense map or its reflected or trusted
+// twin, with what decided it. The report lists them, so that a wrong choice can be traced to the
+// candidate that should have won (score its `polished` pairs against the truth).
+struct SelectionCandidate {
+  std::string what;           // "dense map of finalist 3", "reflected twin of finalist 3", ...
+  std::size_t finalist = 0;   // index into the refined finalists (their order of refined D_iso)
+  int sparse_candidate = -1;  // the sparse candidate (job) the finalist was refined from
+  double orientation = 0;     // orientation agreement at the samples (the flip check)
+  bool passes = false;        // keeps the orientation (and was polished): in the ranking
+  double distortion = 0;      // polished distortion, target mean edges (0 if not polished)
+  double rigidity = 0;        // extremity rigidity, target mean edges (0 if not scored)
+  int rigidity_class = -1;    // its class in the final ranking (-1 if not ranked)
+  double class_key = 0;       // that class's key (selection.h)
+  bool wins = false;
+  SparseMap polished;         // its polished samples (empty if not polished)
+};
+
 struct MatchResult {
   std::vector<int> map;                 // per source vertex: target vertex, -1 = unmatched
   std::vector<ScoredMap> brute;         // the c best brute-force maps (ascending D_iso)
@@ -258,6 +275,7 @@ struct MatchResult {
   bool trusted_twin = false;            // ... rebuilt from the finalist's own robust matches (trusted_twins)
   bool trusted_twins = false;           // trusted twins were tried for this pair
   double extremity_rigidity = 0;        // the winner's (rigidity.h; 0 unless rigidity_weight > 0)
+  std::vector<SelectionCandidate> selection;  // every candidate the selection considered, in order
   std::size_t polish_rows = 0;          // Dijkstra rows computed by all polishing runs (their main cost)
   std::vector<double> heat_times;
   StageTimes times;
