@@ -536,7 +536,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
           c.apart.push_back(apart / T->sampling_radius);
         }
       }
-      ranked_candidates.push_back({c.polished.distortion / T->mean_edge, c.rigidity});
+      const double distortion = o.sided_distortion_under_noise && topology_differs
+                                    ? sided_distortion(*S, *T, c.polished.map, chi_s < chi_t ? 1 : -1)
+                                    : c.polished.distortion;
+      ranked_candidates.push_back({distortion / T->mean_edge, c.rigidity});
       keeping.push_back(std::move(c));
       ranking = rank_keeping();
     };

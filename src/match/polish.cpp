@@ -191,6 +191,20 @@ void for_each_pair(const ShapeData& S, const ShapeData& T, const SparseMap& poli
 
 }  // namespace
 
+double sided_distortion(const ShapeData& S, const ShapeData& T, const SparseMap& polished, int sign) {
+  double sum = 0;
+  std::size_t pairs = 0;
+  for (std::size_t i = 0; i < polished.size(); ++i) {
+    const double* row = T.row(polished[i].target);
+    for (std::size_t j = i + 1; j < polished.size(); ++j, ++pairs) {
+      const double gt = row[polished[j].target];
+      const double diff = std::isfinite(gt) ? sign * (S.g(polished[i].source, polished[j].source) - gt) : kFar;
+      sum += std::max(0.0, diff);
+    }
+  }
+  return pairs > 0 ? 2 * sum / static_cast<double>(pairs) : 0.0;
+}
+
 int fold_count(const ShapeData& S, const ShapeData& T, const SparseMap& polished, const PolishOptions& options) {
   const double fs = options.fold_source_radii * S.sampling_radius, ft = options.fold_target_radii * T.sampling_radius;
   int folds = 0;

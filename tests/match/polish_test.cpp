@@ -2,6 +2,9 @@
 // truth from a rough start, and the distortion they report is that of the truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "reodesic/match/polish.h"
 #include "reodesic/spectral/spectrum.h"
 #include "reodesic/shapes/procedural.h"
@@ -168,6 +171,44 @@ TEST(Polish, AMirrorFoldIsNamedKeptApartAndUndone) {
     EXPECT_LE(T.g(x.source, x.target), 1.01 * T.mean_edge) << "sample at " << x.source;
   }
   EXPECT_LT(p.objective, held.objective);
+}
+
+// The one-sided distortion (sided_distortion): a tunnel only shortens distances on its own shape. At
+// the truth between the demo's figure with a hand-to-hip tunnel (source) and without (target), the
+// side where the source's distances are the longer stays near zero, the other carries the shortcut;
+// the two sides add up to twice the two-sided mean.
+TEST(Polish, SidedDistortionSeparatesTheShortcutsSide) {
+  FigureOptions options;
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  options.tunnel = true;
+  const Mesh tunnel = articulated_figure(options);
+  const ShapeData S(tunnel, {});
+  ShapeData T(bent, {});
+  const std::vector<int> used = referenced_vertices(bent);
+  SparseMap truth;
+  std::vector<int> targets;
+  for (int r = 0; r < S.num_samples(); ++r) {
+    const int v = S.sample_vertex(r);
+    if (v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v)) {
+      truth.push_back({v, v, 0});
+      targets.push_back(v);
+    }
+  }
+  ASSERT_GE(truth.size(), 40u);
+  T.ensure_rows(targets);
+  const double longer_on_source = sided_distortion(S, T, truth, +1), longer_on_target = sided_distortion(S, T, truth, -1);
+  double both = 0;
+  int pairs = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    for (std::size_t j = i + 1; j < truth.size(); ++j, ++pairs)
+      both += std::abs(S.g(truth[i].source, truth[j].source) - T.g(truth[i].target, truth[j].target));
+  EXPECT_NEAR(longer_on_source + longer_on_target, 2 * both / pairs, 1e-12);
+  EXPECT_GT(longer_on_target, 5 * longer_on_source);
+  EXPECT_LT(longer_on_source, 0.2 * T.mean_edge);
+  // On one shape against itself both sides vanish.
+  EXPECT_EQ(sided_distortion(T, T, truth, +1), 0.0);
+  EXPECT_EQ(sided_distortion(T, T, truth, -1), 0.0);
 }
 
 }  // namespace

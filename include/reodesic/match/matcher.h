@@ -188,6 +188,9 @@ struct MatchOptions {
   // SCAPE with 3 tunnels 15.84 -> 16.04, though the shortcut set gained (3.44 -> 2.59). So by default
   // every candidate is its own class there (NOTES.md section 41).
   double rigidity_class_radii_under_noise = 0.0;
+  // Where the Euler characteristics differ, rank the selection's candidates by the side of the polished
+  // distortion that shortcuts do not reach (sided_distortion, polish.h) instead of both sides.
+  bool sided_distortion_under_noise = false;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on

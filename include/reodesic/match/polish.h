@@ -86,6 +86,13 @@ class PolishRowCache {
   std::size_t computed_rows_ = 0;
 };
 
+// One side of the polished distortion: the mean over sample pairs of max(0, sign (g_S - g_T)), twice
+// (so that it reads as the two-sided mean where the differences fall both ways), unit-area units.
+// A shortcut (tunnel, glue) only shortens distances on its shape, so where one shape has more
+// handles, the side where that shape's distances are the longer is the one the noise does not reach:
+// sign +1 when the source has more handles, -1 when the target has. T needs rows from the targets.
+double sided_distortion(const ShapeData& S, const ShapeData& T, const SparseMap& polished, int sign);
+
 // Pairs of matches that fold as the fold guard sees them: their sources at least fold_source_radii
 // apart, their targets within fold_target_radii, and the HKS rule names the one that must leave. Both
 // shapes need rows from the matches' vertices.
