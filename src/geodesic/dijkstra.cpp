@@ -89,8 +89,10 @@ void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop
 // distances are the heap's bit for bit: each is the least of the same sums. Ties settle in another
 // order, though, so predecessor trees and early stops keep the heap. A full run on a 12.5K-vertex SCAPE
 // mesh: 1.60 -> 0.88 ms; a 60K-vertex KIDS mesh: 8.9 -> 6.7 ms (NOTES.md section 43).
-// Returns false (and leaves `dist` to the heap) when the ring would be too large for the graph:
-// an edge of zero length, or lengths that differ by more than about #V times.
+// Returns false (and leaves `dist` to the heap) when the ring would be too large for the graph (an
+// edge of zero length, or lengths that differ by more than about #V times), or when the run passes
+// more than 16 #V + 4096 buckets, mostly empty (a sliver edge far shorter than the rest): beyond that
+// the heap is the cheaper queue.
 bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   const int n = graph.num_vertices();
   if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return false;
@@ -104,9 +106,14 @@ bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   settled.assign(static_cast<std::size_t>(n), 0);
   std::fill(dist, dist + n, kUnreachable);
   std::size_t pending = 1;  // entries in the ring, stale ones included
+  const std::size_t most_buckets = 16 * static_cast<std::size_t>(n) + 4096;
   dist[source] = 0.0;
   buckets[0].push_back(source);
   for (std::size_t b = 0; pending > 0; ++b) {
+    if (b > most_buckets) {
+      for (std::size_t k = 0; k < ring; ++k) buckets[k].clear();  // the next run starts empty
+      return false;
+    }
     std::vector<int>& here = buckets[b % ring];
     // Relaxing from this bucket only fills later ones (every edge is longer than w), so `here` does
     // not grow while it is read.

@@ -331,7 +331,7 @@ TEST(BarycentricGeodesic, WeightsAndAccuracy) {
 // Distances alone run on a bucket queue (Dial's algorithm with buckets just under the shortest edge),
 // runs with a predecessor tree on the heap; both must give the same distances bit for bit: on an
 // irregular mesh, on a grid full of exact ties, across components, and where the ring of buckets would
-// be too large (a zero-length edge, lengths far apart), which falls back to the heap.
+// be too large (a zero-length edge, lengths far apart) or a run too long, which fall back to the heap.
 TEST(Dijkstra, BucketQueueMatchesTheHeapBitForBit) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-0.2, 0.2);
@@ -353,7 +353,12 @@ TEST(Dijkstra, BucketQueueMatchesTheHeapBitForBit) {
   Mesh spike = grid(6, 6);  // one vertex pulled far out: lengths 1e5 times apart
   spike.V(0, 2) = 1e5;
   const Mesh flat = grid(25, 25);
-  for (const Mesh* m : std::vector<const Mesh*>{&bumpy, &flat, &two, &zero, &spike}) {
+  // One sliver edge 600 times shorter than the grid's: the ring fits, but a run would pass more
+  // buckets than the queue allows, so it gives up part way and the heap takes over; the runs after it
+  // must find the queue empty.
+  Mesh sliver = grid(10, 10);
+  sliver.V.row(1) = sliver.V.row(0) + (sliver.V.row(1) - sliver.V.row(0)) / 600.0;
+  for (const Mesh* m : std::vector<const Mesh*>{&sliver, &bumpy, &flat, &two, &zero, &spike}) {
     const EdgeGraph g = build_edge_graph(*m);
     ASSERT_GE(g.max_length, g.min_length);
     for (int source : {0, g.num_vertices() / 3, g.num_vertices() - 1}) {
