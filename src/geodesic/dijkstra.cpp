@@ -93,13 +93,23 @@ void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop
 // edge of zero length, or lengths that differ by more than about #V times), or when the run passes
 // more than 16 #V + 4096 buckets, mostly empty (a sliver edge far shorter than the rest): beyond that
 // the heap is the cheaper queue.
+// The bucket queue's ring for `graph`: its size (0 where the heap serves better) and 1 / bucket width.
+struct Ring {
+  std::size_t size = 0;
+  double inv = 0;
+};
+Ring bucket_ring(const EdgeGraph& graph) {
+  if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return {};
+  const double inv = 1.0 / (0.999 * graph.min_length);  // the margin outweighs rounding
+  const double span = std::ceil(graph.max_length * inv) + 2;
+  if (!(span <= 4.0 * graph.num_vertices() + 1024)) return {};
+  return {static_cast<std::size_t>(span), inv};
+}
+
 bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   const int n = graph.num_vertices();
-  if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return false;
-  const double width = 0.999 * graph.min_length, inv = 1.0 / width;  // the margin outweighs rounding
-  const double span = std::ceil(graph.max_length * inv) + 2;
-  if (!(span <= 4.0 * n + 1024)) return false;
-  const auto ring = static_cast<std::size_t>(span);
+  const auto [ring, inv] = bucket_ring(graph);
+  if (ring == 0) return false;
   thread_local std::vector<std::vector<int>> buckets;
   thread_local std::vector<char> settled;
   if (buckets.size() < ring) buckets.resize(ring);
@@ -177,8 +187,7 @@ std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius
   // The set of vertices within `radius` does not depend on the order they settle in, so the bucket
   // queue of bucket_distances serves here too (a vertex whose entry is in a later bucket than its
   // distance's is stale and skipped); the heap where its ring would be too large.
-  const double width = 0.999 * graph.min_length, inv = 1.0 / width;
-  const double span = std::ceil(graph.max_length * inv) + 2;
+  const auto [ring, inv] = bucket_ring(graph);
   auto relax = [&](int v, double d, auto&& push) {
     for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
       const int w = graph.neighbors[static_cast<std::size_t>(e)];
@@ -189,8 +198,9 @@ std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius
       push(w, nd);
     }
   };
-  if (graph.min_length > 0 && graph.max_length >= graph.min_length && span <= 4.0 * graph.num_vertices() + 1024) {
-    const auto ring = static_cast<std::size_t>(span);
+  // A ball costs its own size on the heap; on the ring it passes radius / width buckets, so the ring
+  // only where those are few.
+  if (ring > 0 && radius * inv <= 65536) {
     thread_local std::vector<std::vector<int>> buckets;
     if (buckets.size() < ring) buckets.resize(ring);
     std::size_t pending = 1;
