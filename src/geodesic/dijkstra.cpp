@@ -80,6 +80,20 @@ void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop
   }
 }
 
+// The ring of bucket_distances' queue for `graph`: its size (0 where the heap serves better) and
+// 1 / bucket width.
+struct Ring {
+  std::size_t size = 0;
+  double inv = 0;
+};
+Ring bucket_ring(const EdgeGraph& graph) {
+  if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return {};
+  const double inv = 1.0 / (0.999 * graph.min_length);  // the margin outweighs rounding
+  const double span = std::ceil(graph.max_length * inv) + 2;
+  if (!(span <= 4.0 * graph.num_vertices() + 1024)) return {};
+  return {static_cast<std::size_t>(span), inv};
+}
+
 // Distances alone (no predecessor tree, no early stop) by a bucket queue: Dial's algorithm for real
 // lengths. Bucket b holds the vertices whose tentative distance lies in [b w, (b + 1) w), w just under
 // the shortest edge, so every vertex in the lowest non-empty bucket is final (a shorter path to it would
@@ -93,19 +107,6 @@ void dijkstra_into(const EdgeGraph& graph, int source, std::span<const int> stop
 // edge of zero length, or lengths that differ by more than about #V times), or when the run passes
 // more than 16 #V + 4096 buckets, mostly empty (a sliver edge far shorter than the rest): beyond that
 // the heap is the cheaper queue.
-// The bucket queue's ring for `graph`: its size (0 where the heap serves better) and 1 / bucket width.
-struct Ring {
-  std::size_t size = 0;
-  double inv = 0;
-};
-Ring bucket_ring(const EdgeGraph& graph) {
-  if (!(graph.min_length > 0) || !(graph.max_length >= graph.min_length)) return {};
-  const double inv = 1.0 / (0.999 * graph.min_length);  // the margin outweighs rounding
-  const double span = std::ceil(graph.max_length * inv) + 2;
-  if (!(span <= 4.0 * graph.num_vertices() + 1024)) return {};
-  return {static_cast<std::size_t>(span), inv};
-}
-
 bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   const int n = graph.num_vertices();
   const auto [ring, inv] = bucket_ring(graph);

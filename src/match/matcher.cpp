@@ -500,9 +500,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                                       passes && rigidity ? fmt::format(", extremity rigidity {:.3f} edges", rigid) : std::string())
                         : fmt::format("fails the flip check: {} of finalist {}{}: orientation agreement {:.2f}", what, k, from, run.orientation));
       }
+      const std::string label = fmt::format("{} of finalist {}", what, k);
       {
         SelectionCandidate sc;
-        sc.what = fmt::format("{} of finalist {}", what, k);
+        sc.what = label;
         sc.finalist = k;
         sc.sparse_candidate = static_cast<int>(refined_finalists[k].job);
         sc.orientation = run.orientation;
@@ -520,11 +521,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         fallback_run = std::move(run);
         fallback_polished = std::move(polished);
         fallback_finalist = k;
-        fallback_what = fmt::format("{} of finalist {}", what, k);
+        fallback_what = label;
         have_fallback = true;
         return;
       }
-      Keeping c{std::move(run), std::move(*polished), rigid, k, fmt::format("{} of finalist {}", what, k), {}};
+      Keeping c{std::move(run), std::move(*polished), rigid, k, label, {}};
       if (rigidity) {
         // The candidate's images have distance rows on T now (polish_samples leaves them).
         for (const Keeping& earlier : keeping) {
