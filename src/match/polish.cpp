@@ -264,6 +264,13 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
   std::optional<PolishRowCache> own;
   if (!shared) own.emplace(T);
   PolishRowCache& cache = shared ? *shared : *own;
+  // PolishOptions::shortcut_sign: whether pair (i, j) lies beyond the shortcut cap at images `img`.
+  const float shortcut_cap = static_cast<float>(options.shortcut_cap_radii * T.sampling_radius);
+  const float shortcut_sign = static_cast<float>(options.shortcut_sign);
+  auto beyond_cap = [&](float g_s, float g_t) {
+    return shortcut_sign != 0 && std::isfinite(g_t) && shortcut_sign * (g_t - g_s) > shortcut_cap;
+  };
+  auto pair_cost = [&](float g_s, float g_t) { return beyond_cap(g_s, g_t) ? shortcut_cap : gap(g_s, g_t); };
   auto distortion_of = [&](const std::vector<int>& img, std::vector<double>& residual) {
     residual.assign(static_cast<std::size_t>(N), 0.0);
     double total = 0;
@@ -271,7 +278,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
       const float* row = cache.row(img[static_cast<std::size_t>(i)]);
       double sum = 0;
       for (int j = 0; j < N; ++j)
-        if (j != i) sum += wt[static_cast<std::size_t>(i) * N + j] * gap(gs[static_cast<std::size_t>(i) * N + j], row[img[static_cast<std::size_t>(j)]]);
+        if (j != i) sum += wt[static_cast<std::size_t>(i) * N + j] * pair_cost(gs[static_cast<std::size_t>(i) * N + j], row[img[static_cast<std::size_t>(j)]]);
       residual[static_cast<std::size_t>(i)] = sum / std::max(1, N - 1);
       total += residual[static_cast<std::size_t>(i)];
     }
@@ -315,8 +322,11 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
                           .f_target = &T.hks, .options = &options};
       for (const Apart& a : apart)
         if (a.leaver == i) exclusion.forced.push_back(cache.row(image[static_cast<std::size_t>(a.keeper)]));
+      const float* own_row = shortcut_sign != 0 ? cache.row(image[static_cast<std::size_t>(i)]) : nullptr;
       for (int j = 0; j < N; ++j)
         if (j != i) {
+          // A pair beyond the shortcut cap has no pull on this sweep's move (it costs the cap).
+          if (own_row && beyond_cap(gs[static_cast<std::size_t>(i) * N + j], own_row[image[static_cast<std::size_t>(j)]])) continue;
           want.push_back(gs[static_cast<std::size_t>(i) * N + j]);
           weight.push_back(wt[static_cast<std::size_t>(i) * N + j]);
           rows.push_back(cache.row(image[static_cast<std::size_t>(j)]));

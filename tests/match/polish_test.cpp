@@ -2,6 +2,8 @@
 // truth from a rough start, and the distortion they report is that of the truth.
 #include <gtest/gtest.h>
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -209,6 +211,59 @@ TEST(Polish, SidedDistortionSeparatesTheShortcutsSide) {
   // On one shape against itself both sides vanish.
   EXPECT_EQ(sided_distortion(T, T, truth, +1), 0.0);
   EXPECT_EQ(sided_distortion(T, T, truth, -1), 0.0);
+}
+
+// The shortcut cap (PolishOptions::shortcut_sign): on the figure with a tunnel against the bent figure
+// (the truth is the identity on the original vertices), a pair whose distance is shorter on the noisy
+// shape costs nothing at cap 0. That one-sided objective must still pin the images: from a rough start
+// (every image two edges off) they return to within an edge of the truth, as with the plain one.
+TEST(Polish, ShortcutCapStillReturnsARoughStartToTheTruthUnderATunnel) {
+  FigureOptions options;
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  options.tunnel = true;
+  const Mesh tunnel = articulated_figure(options);
+  const ShapeData S(tunnel, {});
+  ShapeData T(bent, {});
+  const std::vector<int> used = referenced_vertices(bent);
+  auto original = [&](int v) { return v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v); };
+  SparseMap truth, rough;
+  std::vector<int> targets;
+  for (int r = 0; r < S.num_samples(); ++r) {
+    const int v = S.sample_vertex(r);
+    if (!original(v)) continue;
+    truth.push_back({v, v, 0});
+    rough.push_back({v, walk(T.graph, v, 2), 0});
+    targets.push_back(v);
+    targets.push_back(rough.back().target);
+  }
+  ASSERT_GE(truth.size(), 40u);
+  T.ensure_rows(targets);
+  // Mean Euclidean distance of the polished images from the truth, in mean edge lengths.
+  auto drift = [&](const PolishResult& p) {
+    double sum = 0;
+    int n = 0;
+    for (const VertexMatch& m : p.map)
+      if (original(m.source)) {
+        sum += (T.mesh.V.row(m.target) - T.mesh.V.row(m.source)).norm();
+        ++n;
+      }
+    return sum / n / T.mean_edge;
+  };
+  PolishOptions plain, capped;
+  plain.max_sweeps = capped.max_sweeps = 60;
+  capped.shortcut_sign = +1;
+  capped.shortcut_cap_radii = 0;
+  const PolishResult p = polish_samples(S, T, rough, plain), c = polish_samples(S, T, rough, capped);
+  EXPECT_LT(drift(p), 1.0);
+  EXPECT_LT(drift(c), 1.0);
+  const PolishResult tp = polish_samples(S, T, truth, plain), tc = polish_samples(S, T, truth, capped);
+  EXPECT_LT(tc.objective, 0.5 * tp.objective);
+  // The other sign caps the pairs the bend lengthened or shortened on the target's side, not the
+  // tunnel's: more stays at the truth (0.000177 against 0.000145; the plain objective 0.000567).
+  PolishOptions wrong = capped;
+  wrong.shortcut_sign = -1;
+  EXPECT_GT(polish_samples(S, T, truth, wrong).objective, 1.1 * tc.objective);
 }
 
 }  // namespace

@@ -47,6 +47,14 @@ struct PolishOptions {
   // (D_grd 8.6); from 1 on both the cat and the centaur come right (NOTES.md section 31).
   double apart_radii = 1.5;
   double mirror_source_radii = 2.0;  // mirror_folds: sources at least this far apart (source radii)
+  // Shortcuts (not in the paper): a tunnel or a glued contact only shortens distances on its own
+  // shape. With shortcut_sign +1 (the source has more handles) or -1 (the target has), a sample pair
+  // whose distance on the other shape exceeds the one on the noisy shape by more than
+  // shortcut_cap_radii target sampling radii costs only that cap (a one-sided truncated L1), and the
+  // sweeps give it no weight while it stays beyond the cap (reweighted at every sweep). At cap 0 only
+  // the side the noise cannot reach counts (the matcher's stage 5e). shortcut_sign 0: off.
+  int shortcut_sign = 0;
+  double shortcut_cap_radii = 0.0;
 };
 
 // One sample that must keep its image away from another's (a mirror fold undone): sample indices.
