@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/spectral/spectrum.h"
 
 namespace reodesic {
@@ -182,14 +183,108 @@ class AnchorSpaceIndex {
   std::unique_ptr<Tree> tree_;
 };
 
+// DenseOptions::shortcut_sign: the anchor pairs the noise shortened (judged by the anchors' own
+// matches), which anchors each vertex of either shape ignores for them, and per anchor both shapes'
+// vertices sorted by their distance to it (the candidates of a vertex that ignores some).
+class Shortcuts {
+ public:
+  Shortcuts(const ShapeData& S, const ShapeData& T, const std::vector<int>& as, const std::vector<int>& at,
+            const DenseOptions& o)
+      : A_(static_cast<int>(as.size())) {
+    const double radii = o.shortcut_radii * std::max(S.sampling_radius, T.sampling_radius);
+    pair_.assign(static_cast<std::size_t>(A_) * A_, 0);
+    for (int a = 0; a < A_; ++a)
+      for (int b = 0; b < A_; ++b) {
+        const double gs = S.row(as[static_cast<std::size_t>(a)])[as[static_cast<std::size_t>(b)]];
+        const double gt = T.row(at[static_cast<std::size_t>(a)])[at[static_cast<std::size_t>(b)]];
+        const double noisy = o.shortcut_sign > 0 ? gs : gt, other = o.shortcut_sign > 0 ? gt : gs;
+        const bool shortened = std::isfinite(noisy) && std::isfinite(other) && other - noisy > o.shortcut_relative * other + radii;
+        pair_[static_cast<std::size_t>(a) * A_ + b] = shortened;
+        pairs_ += shortened && a < b;
+      }
+    side_[0] = Side(S, as, *this);
+    side_[1] = Side(T, at, *this);
+  }
+  int pairs() const { return pairs_; }
+  // shape 0 = source, 1 = target
+  bool ignores(int shape, int v, int a) const { return side_[shape].ignore[static_cast<std::size_t>(v) * A_ + a] != 0; }
+  bool any(int shape, int v) const { return side_[shape].any[static_cast<std::size_t>(v)] != 0; }
+  // Anchor a's vertices on `shape`, sorted by distance, and those distances.
+  const std::vector<int>& order(int shape, int a) const { return side_[shape].order[static_cast<std::size_t>(a)]; }
+  const std::vector<double>& key(int shape, int a) const { return side_[shape].key[static_cast<std::size_t>(a)]; }
+  // The three nearest anchors of v that it does not ignore (distinct anchor vertices), nearest first.
+  const std::array<int, 3>& near(int shape, int v) const { return side_[shape].near[static_cast<std::size_t>(v)]; }
+
+ private:
+  struct Side {
+    std::vector<char> ignore, any;
+    std::vector<std::array<int, 3>> near;
+    std::vector<std::vector<int>> order;
+    std::vector<std::vector<double>> key;
+    Side() = default;
+    Side(const ShapeData& X, const std::vector<int>& anchors, const Shortcuts& sc) {
+      const int V = X.num_vertices(), A = sc.A_;
+      ignore.assign(static_cast<std::size_t>(V) * A, 0);
+      any.assign(static_cast<std::size_t>(V), 0);
+      near.assign(static_cast<std::size_t>(V), {-1, -1, -1});
+      tbb::parallel_for(tbb::blocked_range<int>(0, V, 256), [&](const tbb::blocked_range<int>& r) {
+        std::vector<std::pair<double, int>> by(static_cast<std::size_t>(A));
+        for (int v = r.begin(); v < r.end(); ++v) {
+          for (int a = 0; a < A; ++a) by[static_cast<std::size_t>(a)] = {X.row(anchors[static_cast<std::size_t>(a)])[v], a};
+          std::sort(by.begin(), by.end());
+          // The two nearest anchor vertices (a repeated anchor counts once) say which pairs reach v.
+          std::array<int, 2> first{-1, -1};
+          for (const auto& [d, a] : by) {
+            if (first[0] < 0) first[0] = a;
+            else if (anchors[static_cast<std::size_t>(a)] != anchors[static_cast<std::size_t>(first[0])]) {
+              first[1] = a;
+              break;
+            }
+          }
+          char* row = &ignore[static_cast<std::size_t>(v) * A];
+          for (int k : first)
+            if (k >= 0)
+              for (int b = 0; b < A; ++b) row[b] |= sc.pair_[static_cast<std::size_t>(k) * A + b];
+          any[static_cast<std::size_t>(v)] = std::any_of(row, row + A, [](char c) { return c != 0; });
+          int n = 0;
+          for (const auto& [d, a] : by) {
+            if (n == 3) break;
+            if (row[a] || !std::isfinite(d)) continue;
+            bool repeat = false;
+            for (int k = 0; k < n; ++k) repeat |= anchors[static_cast<std::size_t>(near[static_cast<std::size_t>(v)][static_cast<std::size_t>(k)])] == anchors[static_cast<std::size_t>(a)];
+            if (!repeat) near[static_cast<std::size_t>(v)][static_cast<std::size_t>(n++)] = a;
+          }
+        }
+      });
+      order.resize(static_cast<std::size_t>(A));
+      key.resize(static_cast<std::size_t>(A));
+      tbb::parallel_for(0, A, [&](int a) {
+        const double* g = X.row(anchors[static_cast<std::size_t>(a)]);
+        std::vector<int>& o = order[static_cast<std::size_t>(a)];
+        o.resize(static_cast<std::size_t>(V));
+        std::iota(o.begin(), o.end(), 0);
+        std::stable_sort(o.begin(), o.end(), [&](int x, int y) { return g[x] < g[y]; });
+        key[static_cast<std::size_t>(a)].resize(o.size());
+        for (std::size_t i = 0; i < o.size(); ++i) key[static_cast<std::size_t>(a)][i] = g[o[i]];
+      });
+    }
+  };
+  int A_ = 0, pairs_ = 0;
+  std::vector<char> pair_;
+  std::array<Side, 2> side_;
+};
+
 // DenseOptions::refine_anchors: each matched image moves, within a geodesic ball around it, to the
 // vertex that best fits the distances to the images of the vertex's nearest anchors.
 void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anchors, const DenseOptions& options,
-                    std::vector<int>& map) {
+                    const Shortcuts* shortcuts, std::vector<int>& map) {
   SparseMap distinct;  // the supplemented robust map repeats matches; each source once here
-  for (const VertexMatch& m : anchors)
-    if (std::none_of(distinct.begin(), distinct.end(), [&](const VertexMatch& d) { return d.source == m.source; }))
-      distinct.push_back(m);
+  std::vector<int> index;  // each distinct one's first place in `anchors`
+  for (std::size_t k = 0; k < anchors.size(); ++k)
+    if (std::none_of(distinct.begin(), distinct.end(), [&](const VertexMatch& d) { return d.source == anchors[k].source; })) {
+      distinct.push_back(anchors[k]);
+      index.push_back(static_cast<int>(k));
+    }
   const int A = static_cast<int>(distinct.size());
   const int K = std::min(options.refine_anchors, A);
   if (K < 3) return;
@@ -211,7 +306,11 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
     for (int v = r.begin(); v < r.end(); ++v) {
       const int start = map[static_cast<std::size_t>(v)];
       if (start < 0) continue;
-      for (int a = 0; a < A; ++a) near[static_cast<std::size_t>(a)] = {as[static_cast<std::size_t>(a)][v], a};
+      for (int a = 0; a < A; ++a) {
+        // An anchor the noise shortened from v counts as out of reach (DenseOptions::shortcut_sign).
+        const bool ignored = shortcuts && shortcuts->ignores(0, v, index[static_cast<std::size_t>(a)]);
+        near[static_cast<std::size_t>(a)] = {ignored ? kUnreachable : as[static_cast<std::size_t>(a)][v], a};
+      }
       std::partial_sort(near.begin(), near.begin() + K, near.end());
       if (!std::isfinite(near[static_cast<std::size_t>(K - 1)].first)) continue;  // another component
       for (int k = 0; k < K; ++k) {
@@ -261,12 +360,28 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
   const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
   const float keep = static_cast<float>(options.trim_keep);
-  const bool weighted = raw && options.anchor_weight_power > 0 && keep >= 1;
+  std::unique_ptr<Shortcuts> shortcuts;
+  if (raw && options.shortcut_sign != 0 && keep >= 1) shortcuts = std::make_unique<Shortcuts>(S, T, anchor_s, anchor_t, options);
+  const bool weighted = raw && (options.anchor_weight_power > 0 || shortcuts) && keep >= 1;
   RowMatrixXf WS, WT;
   if (weighted) {
     const float sigma = static_cast<float>(S.sampling_radius), power = static_cast<float>(options.anchor_weight_power);
     WS = anchor_weights(HS, sigma, power);
     WT = anchor_weights(HT, sigma, power);
+  }
+  // A vertex gives the anchors the noise shortened from it no weight (the others' sum to 1 again).
+  if (shortcuts) {
+    auto mask = [&](RowMatrixXf& W, int shape) {
+      tbb::parallel_for(Eigen::Index{0}, W.rows(), [&](Eigen::Index v) {
+        if (!shortcuts->any(shape, static_cast<int>(v))) return;
+        for (Eigen::Index d = 0; d < W.cols(); ++d)
+          if (shortcuts->ignores(shape, static_cast<int>(v), static_cast<int>(d))) W(v, d) = 0;
+        const float sum = W.row(v).sum();
+        if (sum > 0) W.row(v) /= sum;
+      });
+    };
+    mask(WS, 0);
+    mask(WT, 1);
   }
   const int D = static_cast<int>(HS.cols());
   // Query vertex v of S against w of T, or (backward) w of T against v of S; the query's weights.
@@ -298,10 +413,43 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   }
   // Candidates on the other shape of query vertex q (indices of the query's shape first); `hks` is
   // called as hks(q, candidate).
-  auto candidates = [&](const TripletIndex& index_q, const TripletIndex& index_o, const AnchorSpaceIndex* space_q,
+  auto candidates = [&](int shape_q, const TripletIndex& index_q, const TripletIndex& index_o, const AnchorSpaceIndex* space_q,
                         const AnchorSpaceIndex* space_o, int q, auto&& hks, std::vector<int>& out) {
     if (!raw) {
       index_o.candidates(index_q.coords(q), rho, slack_or_all, [&](int c) { return hks(q, c); }, out);
+      return;
+    }
+    if (shortcuts && shortcuts->any(shape_q, q)) {
+      // Its distances to the anchors the noise shortened would mislead the nearest neighbours in
+      // anchor-distance space: the candidates are the vertices whose distances to the images of q's
+      // three nearest anchors it keeps agree with q's within a tolerance (twice as wide if none).
+      const ShapeData& Q = shape_q == 0 ? S : T;
+      const ShapeData& O = shape_q == 0 ? T : S;
+      const std::vector<int>& aq = shape_q == 0 ? anchor_s : anchor_t;
+      const std::vector<int>& ao = shape_q == 0 ? anchor_t : anchor_s;
+      const auto& near = shortcuts->near(shape_q, q);
+      out.clear();
+      if (near[0] < 0) return;
+      std::array<double, 3> want{};
+      for (int k = 0; k < 3; ++k)
+        if (near[static_cast<std::size_t>(k)] >= 0) want[static_cast<std::size_t>(k)] = Q.row(aq[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])])[q];
+      const auto coords = index_q.coords(q);
+      for (double widen = 1; widen <= 2 && out.empty(); widen *= 2) {
+        auto tol = [&](double d) { return widen * (0.5 * O.sampling_radius + options.shortcut_relative * d); };
+        const std::vector<double>& key = shortcuts->key(1 - shape_q, near[0]);
+        const std::vector<int>& order = shortcuts->order(1 - shape_q, near[0]);
+        const double lo = want[0] - tol(want[0]), hi = want[0] + tol(want[0]);
+        for (auto it = std::lower_bound(key.begin(), key.end(), lo); it != key.end() && *it <= hi; ++it) {
+          const int c = order[static_cast<std::size_t>(it - key.begin())];
+          bool fits = true;
+          for (int k = 1; k < 3 && fits; ++k) {
+            const int a = near[static_cast<std::size_t>(k)];
+            if (a >= 0) fits = std::abs(O.row(ao[static_cast<std::size_t>(a)])[c] - want[static_cast<std::size_t>(k)]) <= tol(want[static_cast<std::size_t>(k)]);
+          }
+          if (fits && hks(q, c) && index_o.compatible(coords, c, rho, slack_or_all)) out.push_back(c);
+        }
+      }
+      std::sort(out.begin(), out.end());
       return;
     }
     // Where the filters leave none of the nearest neighbours, four times as many are asked for, up to
@@ -315,10 +463,10 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     }
   };
   auto candidates_in_t = [&](int v, std::vector<int>& out) {
-    candidates(index_s, index_t, space_s.get(), space_t.get(), v, hks_ok, out);
+    candidates(0, index_s, index_t, space_s.get(), space_t.get(), v, hks_ok, out);
   };
   auto candidates_in_s = [&](int w, std::vector<int>& out) {
-    candidates(index_t, index_s, space_t.get(), space_s.get(), w, [&](int q, int c) { return hks_ok(c, q); }, out);
+    candidates(1, index_t, index_s, space_t.get(), space_s.get(), w, [&](int q, int c) { return hks_ok(c, q); }, out);
   };
 
   // The source vertices to match: all, or only `only`; the target vertices whose backward match the
@@ -439,7 +587,7 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       out.map[static_cast<std::size_t>(v)] = arg;
     });
   }
-  if (options.refine_anchors > 0 && only.empty()) refine_locally(S, T, anchors, options, out.map);
+  if (options.refine_anchors > 0 && only.empty()) refine_locally(S, T, anchors, options, shortcuts.get(), out.map);
 
   double total = 0;
   for (int v : sources) {
@@ -450,6 +598,10 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   }
   out.unmatched += VS - NS;  // vertices left out by `only`
   out.mean_candidates = NS > 0 ? total / NS : 0;
+  if (shortcuts) {
+    out.shortcut_pairs = shortcuts->pairs();
+    for (int v : sources) out.shortcut_vertices += shortcuts->any(0, v);
+  }
   return out;
 }
 

@@ -120,6 +120,15 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // Euler characteristic) breaks the premise of Eq. (11) as well: geodesics detour round it.
   const bool topology_differs = chi_s != chi_t;
   const bool homeomorphic = !topology_differs && info_s.boundary_loops == info_t.boundary_loops;
+  // Twice the genus, 2C - chi - B: a tunnel or a glued contact adds a handle (2), a hole does not
+  // (TOSCA horse5's hole: chi 1 against 2, one boundary loop against none, the same count). The
+  // shortcut stages (5e and the dense map's masks) run where the Euler characteristics differ and one
+  // shape has the larger count: it is the noisy one, whose distances the noise shortened. A difference
+  // of 1 counts too: kid00 of TOPKIDS has a non-manifold edge (2C - chi - B = -1), and kid07, kid08
+  // and kid11 (0 each) gain from the stages (5.25 -> 3.63, 5.67 -> 4.85, 7.09 -> 6.51).
+  const int handles2_s = 2 * info_s.connected_components - chi_s - info_s.boundary_loops;
+  const int handles2_t = 2 * info_t.connected_components - chi_t - info_t.boundary_loops;
+  const int shortcut_sign = !topology_differs ? 0 : handles2_s > handles2_t ? 1 : handles2_t > handles2_s ? -1 : 0;
   o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
   const long per_sample = std::min(source.num_vertices(), target.num_vertices()) / std::max(1, o.shape.num_samples);
   const bool fine = o.snap_vertices_per_sample > 0 && per_sample >= o.snap_vertices_per_sample;
@@ -694,6 +703,22 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       if (r.mirror_folds > 0)
         say(fmt::format("mirror folds: {} undone, objective {:.5f} -> {:.5f}", r.mirror_folds, before, r.polished.objective));
     }
+    // Stage 5e (not in the paper, polish.h): where one shape has more handles, its shortcuts pull the
+    // polished images; the winner is polished again, from its polished samples, with only the side of
+    // each pair's difference that the noise cannot cause counted. The mirror folds' apart rules are
+    // not carried over (fold_count is reported before this stage).
+    if (shortcut_sign != 0 && o.shortcuts_under_noise && r.polished.sweeps > 0) {
+      PolishOptions p = o.polish;
+      p.fold_guard = o.fold_guard;
+      p.shortcut_sign = shortcut_sign;
+      r.shortcut_side = shortcut_sign;
+      p.shortcut_cap_radii = o.shortcut_cap_radii;
+      p.max_sweeps = o.shortcut_sweeps;
+      const double before = r.polished.distortion;
+      r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
+      say(fmt::format("shortcut polish: distortion {:.2f} -> {:.2f} edges (both sides; it weighs one), {} sweeps", before / T->mean_edge,
+                      r.polished.distortion / T->mean_edge, r.polished.sweeps));
+    }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     // The polishing is over: its row cache and every row but the winner's are freed before the full
     // dense map, which allocates its own tables.
@@ -702,7 +727,12 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
     for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
     T->retain_rows(keep);
-    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, o.dense);
+    DenseOptions dense = o.dense;
+    if (o.shortcuts_under_noise) dense.shortcut_sign = shortcut_sign;
+    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense);
+    if (dense.shortcut_sign != 0)
+      say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
+                      best_run.dense.shortcut_pairs, best_run.dense.shortcut_vertices));
     best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
     say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),
                     r.polished.distortion / T->mean_edge, r.polished.sweeps,
@@ -825,6 +855,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
+      {"shortcuts_under_noise", o.shortcuts_under_noise},
+      {"shortcut_cap_radii", o.shortcut_cap_radii},
+      {"shortcut_sweeps", o.shortcut_sweeps},
+      {"shortcuts_on", r.shortcut_side > 0 ? "source" : r.shortcut_side < 0 ? "target" : "none"},
       {"consistency_filter", o.dense.consistency_filter},
       {"zeta_fraction", o.dense.zeta_fraction},
       {"complete", o.dense.complete},
@@ -899,6 +933,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"no_candidate", r.dense.no_candidate},
                 {"inconsistent", r.dense.inconsistent},
                 {"mean_candidates", r.dense.mean_candidates},
+                {"shortcut_anchor_pairs", r.dense.shortcut_pairs},
+                {"shortcut_vertices", r.dense.shortcut_vertices},
                 {"orientation_agreement", r.orientation},
                 {"orientation_agreement_before_polish", r.orientation_before_polish},
                 {"reflected_twin", r.twin},

@@ -3,10 +3,15 @@
 // radii, keeps an exact map exact, and brings the map closer to the truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include <fmt/core.h>
+
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/match/dense_map.h"
 #include "reodesic/match/shape_data.h"
 #include "reodesic/shapes/procedural.h"
+#include "reodesic/spectral/spectrum.h"
 #include "test_shapes.h"
 
 namespace reodesic {
@@ -123,6 +128,70 @@ TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
     EXPECT_GT(added, 0);
     EXPECT_LT(mean_error(T, changed), 3.0);
   }
+}
+
+// Shortcut masks (DenseOptions::shortcut_sign) on a pair without topological noise: no anchor pair is
+// shortened by a quarter plus a sampling radius, so no vertex ignores an anchor and the map is the
+// default's, vertex for vertex.
+TEST(DenseMap, ShortcutMasksChangeNothingWithoutShortenedPairs) {
+  FigureOptions rest, bent;
+  bent.pose = 1.0;
+  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
+  const TrueAnchors t = true_anchors(S, T);
+  DenseOptions plain, masked;
+  masked.shortcut_sign = +1;
+  const DenseResult a = dense_map(S, T, t.anchors, t.triplet, plain), b = dense_map(S, T, t.anchors, t.triplet, masked);
+  EXPECT_EQ(b.shortcut_pairs, 0);
+  EXPECT_EQ(b.shortcut_vertices, 0);
+  EXPECT_EQ(a.map, b.map);
+}
+
+// On the figure with a tunnel (hand to hip) against the bent figure, with the true anchors: the
+// anchor pairs across the tunnel are found shortened, the vertices near them ignore those anchors,
+// and the map comes closer to the truth (the identity on the original vertices).
+TEST(DenseMap, ShortcutMasksBringTheTunnelledFigureCloser) {
+  FigureOptions options;
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  options.tunnel = true;
+  const Mesh tunnel = articulated_figure(options);
+  ShapeData S(tunnel, {}), T(bent, {});
+  const std::vector<double> times = default_heat_times(S.spectrum);
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  const std::vector<int> used = referenced_vertices(bent);
+  auto original = [&](int v) { return v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v); };
+  SparseMap anchors;
+  std::vector<int> targets;
+  for (int r = 0; r < S.num_samples(); ++r)
+    if (original(S.sample_vertex(r))) {
+      anchors.push_back({S.sample_vertex(r), S.sample_vertex(r), 0.0});
+      targets.push_back(S.sample_vertex(r));
+    }
+  const SparseMap triplet(anchors.begin(), anchors.begin() + 3);
+  T.ensure_rows(targets);
+  DenseOptions plain, masked;
+  plain.filter.reodesic_filter = masked.filter.reodesic_filter = false;  // as the matcher has it under noise
+  masked.shortcut_sign = +1;
+  const DenseResult a = dense_map(S, T, anchors, triplet, plain), b = dense_map(S, T, anchors, triplet, masked);
+  // Errors over the original vertices only (the tube's have no truth).
+  auto error = [&](const DenseResult& r) {
+    std::vector<int> m(r.map.begin(), r.map.begin() + bent.num_vertices());
+    for (int v = 0; v < bent.num_vertices(); ++v)
+      if (!original(v)) m[static_cast<std::size_t>(v)] = -1;
+    return mean_error(T, m);
+  };
+  auto unmatched = [&](const DenseResult& r) {
+    int n = 0;
+    for (int v = 0; v < bent.num_vertices(); ++v) n += original(v) && r.map[static_cast<std::size_t>(v)] < 0;
+    return n;
+  };
+  EXPECT_GT(b.shortcut_pairs, 0);
+  EXPECT_GT(b.shortcut_vertices, 0);
+  EXPECT_LT(error(b), 0.2 * error(a));  // 0.69 -> 0.07 edges
+  // Round the tunnel's mouths the tube changes the HKS, and the filter rejects the true vertex; with
+  // the far anchors ignored, no wrong one fits there either: 45 -> 280 of 5362 unmatched.
+  EXPECT_LT(unmatched(b), bent.num_vertices() / 15);
 }
 
 }  // namespace

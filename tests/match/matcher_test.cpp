@@ -16,6 +16,7 @@
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/matcher.h"
+#include "reodesic/noise/perturb.h"
 #include "test_shapes.h"
 
 namespace reodesic {
@@ -703,6 +704,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   // defaults a candidate without folds wins here (0.3 % unmatched, D_grd 4.8).
   paper_filter.rigidity_weight = 0;
   paper_filter.orientation_threshold_under_noise = 0.7;
+  paper_filter.shortcuts_under_noise = false;  // as before session 18 (NOTES.md section 46)
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
   EXPECT_GT(f.folds, 0);
@@ -759,6 +761,31 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
 // 1.2 sampling radii of the better one's: ranked by rigidity classes (selection.h), as on pairs of one
 // topology, the better one wins (3.54 with 10 %), but under noise the classes are off by default
 // (NOTES.md section 41).
+// SCAPE mesh001 with three tunnels (the bench's `--perturb tunnels=3,seed=1,gap=40,ratio=2.5`)
+// against mesh002. The right candidate wins, but its samples, polished against every other's
+// distances, follow the tunnels' shortcuts: all 50 end about 9 edges off (D_grd 10.9), and polished
+// from the truth they drift as far, to a configuration the plain objective scores lower than the
+// truth (2.54 against 3.38 edges). With the pairs that are longer on the clean shape costing nothing
+// (a shortcut only shortens), the samples settle 2.4 edges off, and the dense map ignores the anchors
+// the tunnels shortened: 3.64, as on the clean pair (3.75; NOTES.md section 46).
+TEST(Matcher, RealTunnelledScapePairNeedsTheShortcutStages) {
+  auto p = real_pair("scape", "mesh001", "mesh002", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  EXPECT_EQ(r.shortcut_side, 1);
+  EXPECT_GT(r.dense.shortcut_pairs, 0);
+  const EvalResult e = evaluate_map(p->target, r.map, truth);
+  EXPECT_LT(e.d_grd, 5.0);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  MatchOptions off;
+  off.shortcuts_under_noise = false;
+  const MatchResult f = match(noisy.mesh, p->target, off);
+  EXPECT_EQ(f.shortcut_side, 0);
+  EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 8.0);
+}
+
 TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const auto p = real_pair("shortcut", "human_with_shortcut", "shape44", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/shortcut";

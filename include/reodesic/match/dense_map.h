@@ -48,6 +48,15 @@ struct DenseOptions {
   int refine_anchors = 16;
   double refine_radius = 1.0;     // 0.5: FAUST 8.18 / 2.27, 1.0: 8.13 / 2.14 (mean / median), 2.0: as 1.0
   double refine_max_edges = 12;   // and at most this many mean edge lengths (the cost at high resolution)
+  // Shortcuts (not in the paper; AnchorDistances only): +1 when the source has more handles, -1 when
+  // the target has, 0 off. Anchor pairs whose distance on the noisy shape is shorter than on the other
+  // by more than shortcut_relative of it plus shortcut_radii sampling radii are taken as shortened by
+  // the noise. A vertex then ignores the anchors shortened from its two nearest anchors, and takes its
+  // candidates from the vertices near the images of its nearest anchors (their sorted distances)
+  // instead of the nearest neighbours in anchor-distance space.
+  int shortcut_sign = 0;
+  double shortcut_relative = 0.25;
+  double shortcut_radii = 1.0;
   bool consistency_filter = true;   // Section 4.8, Fig. 9
   // true: the back match v' of a target vertex that no source vertex reaches through the filters is
   // its nearest source vertex in anchor-distance space, unfiltered (the paper's v' is "the best match
@@ -67,6 +76,8 @@ struct DenseResult {
   int no_candidate = 0;    // vertices for which no target passed the filters
   int inconsistent = 0;    // vertices all of whose candidates failed the consistency test
   double mean_candidates = 0;
+  int shortcut_pairs = 0;    // anchor pairs taken as shortened by the noise (DenseOptions::shortcut_sign)
+  int shortcut_vertices = 0; // source vertices that ignore at least one anchor for it
 };
 
 // `anchors`: phi'_robust with repeats (Section 4.7); `triplet`: the winner triplet phi*_brute3. Every

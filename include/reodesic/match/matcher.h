@@ -191,6 +191,19 @@ struct MatchOptions {
   // Where the Euler characteristics differ, rank the selection's candidates by the side of the polished
   // distortion that shortcuts do not reach (sided_distortion, polish.h) instead of both sides.
   bool sided_distortion_under_noise = false;
+  // Where the Euler characteristics differ and one shape has more handles (2C - chi - B, twice the
+  // genus, is larger: a hole is no handle), the winner's polished samples are polished once more with the shortcut cap of
+  // polish.h (the shape with more handles is the noisy one), and the dense map
+  // ignores, for each vertex, the anchors the noise shortened (dense_map.h). A shortcut only shortens
+  // distances on its shape, so at cap 0 a pair longer on the clean shape costs nothing: on SCAPE with 3
+  // tunnels the truth then scores 0.00040 against the wrong map's 0.00076 (plainly 3.38 against 2.54
+  // edges: the map "is the better isometry"). The one-sided objective moves the images slowly, hence
+  // 60 sweeps; caps above 0 (0.25, 0.5 sampling radii) left 001->002 where it was (10.9). SCAPE with
+  // 3 tunnels 12.6 -> 11.9 mean D_grd, 8.7 -> 2.9 % unmatched; TOPKIDS 13.0 -> 14.1, 13.9 -> 5.9 %;
+  // the shortcut set 3.44 -> 2.44, 4.6 -> 0.7 % (NOTES.md section 46).
+  bool shortcuts_under_noise = true;
+  double shortcut_cap_radii = 0.0;
+  int shortcut_sweeps = 60;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
@@ -271,6 +284,7 @@ struct MatchResult {
   PolishResult polished;                // the winner's polished samples (empty when polishing is off)
   int folds = 0;                        // fold pairs among them before the fold guard (polish.h)
   int mirror_folds = 0;                 // mirror folds undone (polish.h)
+  int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
