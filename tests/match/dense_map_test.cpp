@@ -150,24 +150,14 @@ TEST(DenseMap, ShortcutMasksChangeNothingWithoutShortenedPairs) {
 // anchor pairs across the tunnel are found shortened, the vertices near them ignore those anchors,
 // and the map comes closer to the truth (the identity on the original vertices).
 TEST(DenseMap, ShortcutMasksBringTheTunnelledFigureCloser) {
-  FigureOptions options;
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  options.tunnel = true;
-  const Mesh tunnel = articulated_figure(options);
-  ShapeData S(tunnel, {}), T(bent, {});
+  const test::TunnelledFigure f = test::tunnelled_figure();
+  ShapeData S(f.tunnel, {}), T(f.bent, {});
   const std::vector<double> times = default_heat_times(S.spectrum);
   S.set_heat_times(times);
   T.set_heat_times(times);
-  const std::vector<int> used = referenced_vertices(bent);
-  auto original = [&](int v) { return v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v); };
-  SparseMap anchors;
+  const SparseMap anchors = f.truth_at_samples(S);
   std::vector<int> targets;
-  for (int r = 0; r < S.num_samples(); ++r)
-    if (original(S.sample_vertex(r))) {
-      anchors.push_back({S.sample_vertex(r), S.sample_vertex(r), 0.0});
-      targets.push_back(S.sample_vertex(r));
-    }
+  for (const VertexMatch& m : anchors) targets.push_back(m.target);
   const SparseMap triplet(anchors.begin(), anchors.begin() + 3);
   T.ensure_rows(targets);
   DenseOptions plain, masked;
@@ -175,15 +165,16 @@ TEST(DenseMap, ShortcutMasksBringTheTunnelledFigureCloser) {
   masked.shortcut_sign = +1;
   const DenseResult a = dense_map(S, T, anchors, triplet, plain), b = dense_map(S, T, anchors, triplet, masked);
   // Errors over the original vertices only (the tube's have no truth).
+  const int V = f.bent.num_vertices();
   auto error = [&](const DenseResult& r) {
-    std::vector<int> m(r.map.begin(), r.map.begin() + bent.num_vertices());
-    for (int v = 0; v < bent.num_vertices(); ++v)
-      if (!original(v)) m[static_cast<std::size_t>(v)] = -1;
+    std::vector<int> m(r.map.begin(), r.map.begin() + V);
+    for (int v = 0; v < V; ++v)
+      if (!f.original(v)) m[static_cast<std::size_t>(v)] = -1;
     return mean_error(T, m);
   };
   auto unmatched = [&](const DenseResult& r) {
     int n = 0;
-    for (int v = 0; v < bent.num_vertices(); ++v) n += original(v) && r.map[static_cast<std::size_t>(v)] < 0;
+    for (int v = 0; v < V; ++v) n += f.original(v) && r.map[static_cast<std::size_t>(v)] < 0;
     return n;
   };
   EXPECT_GT(b.shortcut_pairs, 0);
@@ -191,7 +182,7 @@ TEST(DenseMap, ShortcutMasksBringTheTunnelledFigureCloser) {
   EXPECT_LT(error(b), 0.2 * error(a));  // 0.69 -> 0.07 edges
   // Round the tunnel's mouths the tube changes the HKS, and the filter rejects the true vertex; with
   // the far anchors ignored, no wrong one fits there either: 45 -> 280 of 5362 unmatched.
-  EXPECT_LT(unmatched(b), bent.num_vertices() / 15);
+  EXPECT_LT(unmatched(b), V / 15);
 }
 
 }  // namespace

@@ -180,24 +180,13 @@ TEST(Polish, AMirrorFoldIsNamedKeptApartAndUndone) {
 // side where the source's distances are the longer stays near zero, the other carries the shortcut;
 // the two sides add up to twice the two-sided mean.
 TEST(Polish, SidedDistortionSeparatesTheShortcutsSide) {
-  FigureOptions options;
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  options.tunnel = true;
-  const Mesh tunnel = articulated_figure(options);
-  const ShapeData S(tunnel, {});
-  ShapeData T(bent, {});
-  const std::vector<int> used = referenced_vertices(bent);
-  SparseMap truth;
-  std::vector<int> targets;
-  for (int r = 0; r < S.num_samples(); ++r) {
-    const int v = S.sample_vertex(r);
-    if (v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v)) {
-      truth.push_back({v, v, 0});
-      targets.push_back(v);
-    }
-  }
+  const test::TunnelledFigure f = test::tunnelled_figure();
+  const ShapeData S(f.tunnel, {});
+  ShapeData T(f.bent, {});
+  const SparseMap truth = f.truth_at_samples(S);
   ASSERT_GE(truth.size(), 40u);
+  std::vector<int> targets;
+  for (const VertexMatch& m : truth) targets.push_back(m.target);
   T.ensure_rows(targets);
   const double longer_on_source = sided_distortion(S, T, truth, +1), longer_on_target = sided_distortion(S, T, truth, -1);
   double both = 0;
@@ -218,37 +207,24 @@ TEST(Polish, SidedDistortionSeparatesTheShortcutsSide) {
 // shape costs nothing at cap 0. That one-sided objective must still pin the images: from a rough start
 // (every image two edges off) they return to within an edge of the truth, as with the plain one.
 TEST(Polish, ShortcutCapStillReturnsARoughStartToTheTruthUnderATunnel) {
-  FigureOptions options;
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  options.tunnel = true;
-  const Mesh tunnel = articulated_figure(options);
-  const ShapeData S(tunnel, {});
-  ShapeData T(bent, {});
-  const std::vector<int> used = referenced_vertices(bent);
-  auto original = [&](int v) { return v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v); };
-  SparseMap truth, rough;
+  const test::TunnelledFigure f = test::tunnelled_figure();
+  const ShapeData S(f.tunnel, {});
+  ShapeData T(f.bent, {});
+  const SparseMap truth = f.truth_at_samples(S);
+  ASSERT_GE(truth.size(), 40u);
+  SparseMap rough;
   std::vector<int> targets;
-  for (int r = 0; r < S.num_samples(); ++r) {
-    const int v = S.sample_vertex(r);
-    if (!original(v)) continue;
-    truth.push_back({v, v, 0});
-    rough.push_back({v, walk(T.graph, v, 2), 0});
-    targets.push_back(v);
+  for (const VertexMatch& m : truth) {
+    rough.push_back({m.source, walk(T.graph, m.target, 2), 0});
+    targets.push_back(m.target);
     targets.push_back(rough.back().target);
   }
-  ASSERT_GE(truth.size(), 40u);
   T.ensure_rows(targets);
   // Mean Euclidean distance of the polished images from the truth, in mean edge lengths.
   auto drift = [&](const PolishResult& p) {
     double sum = 0;
-    int n = 0;
-    for (const VertexMatch& m : p.map)
-      if (original(m.source)) {
-        sum += (T.mesh.V.row(m.target) - T.mesh.V.row(m.source)).norm();
-        ++n;
-      }
-    return sum / n / T.mean_edge;
+    for (const VertexMatch& m : p.map) sum += (T.mesh.V.row(m.target) - T.mesh.V.row(m.source)).norm();
+    return sum / static_cast<double>(p.map.size()) / T.mean_edge;
   };
   PolishOptions plain, capped;
   plain.max_sweeps = capped.max_sweeps = 60;

@@ -1,6 +1,7 @@
 #pragma once
 // Shapes for the matcher's tests, made in code: an icosphere with five spikes of different lengths, so
 // that its extremities are distinct and it has no intrinsic symmetry (the brute force has one answer).
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -9,6 +10,8 @@
 #include <Eigen/Geometry>
 
 #include "reodesic/core/mesh.h"
+#include "reodesic/match/correspondence.h"
+#include "reodesic/match/shape_data.h"
 #include "reodesic/shapes/procedural.h"
 
 namespace reodesic::test {
@@ -94,6 +97,32 @@ inline Mesh with_seam(const Mesh& m) {
       for (int k = 0; k < 3; ++k)
         if (const int c = copy[static_cast<std::size_t>(out.F(f, k))]; c >= 0) out.F(f, k) = c;
   return out;
+}
+
+// The demo's figure in its bent pose and the same figure with its hand-to-hip tunnel. The tunnel keeps
+// every vertex of the bent figure where it was, so the truth is the identity on the bent figure's
+// vertices that the tunnelled one still uses (`original`).
+struct TunnelledFigure {
+  Mesh bent, tunnel;
+  std::vector<int> used;  // the bent figure's referenced vertices, ascending
+  bool original(int v) const { return v < bent.num_vertices() && std::binary_search(used.begin(), used.end(), v); }
+  // The truth at the samples of S (the tunnelled figure) that are original vertices.
+  SparseMap truth_at_samples(const ShapeData& S) const {
+    SparseMap truth;
+    for (int r = 0; r < S.num_samples(); ++r)
+      if (original(S.sample_vertex(r))) truth.push_back({S.sample_vertex(r), S.sample_vertex(r), 0.0});
+    return truth;
+  }
+};
+inline TunnelledFigure tunnelled_figure() {
+  FigureOptions options;
+  options.pose = 1.0;
+  TunnelledFigure f;
+  f.bent = articulated_figure(options);
+  options.tunnel = true;
+  f.tunnel = articulated_figure(options);
+  f.used = referenced_vertices(f.bent);
+  return f;
 }
 
 }  // namespace reodesic::test
