@@ -312,7 +312,8 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
         near[static_cast<std::size_t>(a)] = {ignored ? kUnreachable : as[static_cast<std::size_t>(a)][v], a};
       }
       std::partial_sort(near.begin(), near.begin() + K, near.end());
-      if (!std::isfinite(near[static_cast<std::size_t>(K - 1)].first)) continue;  // another component
+      // Another component, or (shortcut masks) fewer than K anchors kept: the image stays.
+      if (!std::isfinite(near[static_cast<std::size_t>(K - 1)].first)) continue;
       for (int k = 0; k < K; ++k) {
         const auto [d, a] = near[static_cast<std::size_t>(k)];
         want[static_cast<std::size_t>(k)] = d;
