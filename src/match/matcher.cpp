@@ -707,11 +707,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // polished images; the winner is polished again, from its polished samples, with only the side of
     // each pair's difference that the noise cannot cause counted. The mirror folds' apart rules are
     // not carried over (fold_count is reported before this stage).
-    if (shortcut_sign != 0 && o.shortcuts_under_noise && r.polished.sweeps > 0) {
+    r.shortcut_side = o.shortcuts_under_noise ? shortcut_sign : 0;  // for 5e and the dense map's masks
+    if (r.shortcut_side != 0 && r.polished.sweeps > 0) {
       PolishOptions p = o.polish;
       p.fold_guard = o.fold_guard;
-      p.shortcut_sign = shortcut_sign;
-      r.shortcut_side = shortcut_sign;
+      p.shortcut_sign = r.shortcut_side;
       p.shortcut_cap_radii = o.shortcut_cap_radii;
       p.max_sweeps = o.shortcut_sweeps;
       const double before = r.polished.distortion;
@@ -728,7 +728,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
     T->retain_rows(keep);
     DenseOptions dense = o.dense;
-    if (o.shortcuts_under_noise) dense.shortcut_sign = shortcut_sign;
+    dense.shortcut_sign = r.shortcut_side;
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense);
     if (dense.shortcut_sign != 0)
       say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
