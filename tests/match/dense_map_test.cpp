@@ -100,6 +100,7 @@ TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
   const TrueAnchors t = true_anchors(S, T);
   DenseOptions strict;
   strict.filter.hks_tolerance = 0.01;
+  strict.filter.rho = 0.8;  // with session 19's band of 0.5 no vertex fails the consistency test here
   strict.widen_rounds = 0;
   strict.unfiltered_back_match = false;
   strict.refine_anchors = 0;  // compare the choices themselves

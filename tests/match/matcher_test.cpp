@@ -395,14 +395,18 @@ TEST(Matcher, RealHorseWithSevenExtremitiesNeedsTheFinalistScreen) {
 // sample on a tail sample; 127 and 81 edges off). The tail tips' HKS agree and the paw's does not, so
 // the guard sends the paw away; re-polished, no fold is left and fewer vertices stay unmatched
 // (26.6 -> 22.5 %, D_grd 6.02 -> 5.75). With session 16's finalists' places another right candidate
-// wins whose samples do not fold (D_grd 6.08, 22.4 %), so the guard is shown with session 15's.
+// wins whose samples do not fold (D_grd 6.08, 22.4 %), so the guard is shown with session 15's. The
+// unmatched vertices were the dense ratio band's at 0.8, which session 19 widened to 0.5 (NOTES.md
+// section 47), so the band is held at 0.8 here.
 TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   const auto p = real_pair("tosca", "dog0", "dog1", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
-  MatchOptions off = session15_places();
+  MatchOptions on = session15_places();
+  on.dense.filter.rho = 0.8;
+  MatchOptions off = on;
   off.fold_guard = false;
   const MatchResult a = match(p->source, p->target, off);
-  const MatchResult b = match(p->source, p->target, session15_places());
+  const MatchResult b = match(p->source, p->target, on);
   EXPECT_GT(a.folds, 0);
   EXPECT_EQ(a.folds, b.folds);  // the same selection: the guard acts on the winner only
   const EvalResult ea = evaluate_map(p->target, a.map, p->truth), eb = evaluate_map(p->target, b.map, p->truth);
@@ -411,7 +415,7 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   EXPECT_LT(eb.d_grd, 6.5);
   const EvalResult today = evaluate_map(p->target, match(p->source, p->target, MatchOptions{}).map, p->truth);
   EXPECT_LT(today.d_grd, 6.5);
-  EXPECT_LT(today.unmatched_share, 0.25);
+  EXPECT_LT(today.unmatched_share, 0.12);  // 22.4 % at the band of 0.8, 9.4 % at 0.5
 }
 
 // TOPKIDS kid02 -> kid00: kid02's hand is glued to its hip, so its extremities are two feet, the
@@ -635,6 +639,7 @@ TEST(Matcher, TunnelFigureIsRightWithSpareExtremities) {
   o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
   o.spare_extremities = SpareExtremities::Always;
   o.order_finalists_by_refined_distortion = false;
+  o.dense.filter.rho = 0.8;  // measured so; at session 19's band of 0.5 another candidate wins (3.03)
   const MatchResult r = match(tunnel, bent, o);
   EXPECT_EQ(r.spare_extremities, 2);
   const EvalResult e = evaluate_map(bent, r.map, truth);
@@ -656,6 +661,7 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   o.extremities = ExtremityChoice::Farthest;  // the paper's extremities and ratio filter (see
   o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
   o.brute_score = MatchOptions::BruteScore::Reodesic;
+  o.dense.filter.rho = 0.8;  // the dense ratio band before session 19 (NOTES.md section 47), as measured
   const MatchResult r = match(tunnel, bent, o);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
   const EvalResult e = evaluate_map(bent, r.map, truth);
@@ -705,6 +711,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   paper_filter.rigidity_weight = 0;
   paper_filter.orientation_threshold_under_noise = 0.7;
   paper_filter.shortcuts_under_noise = false;  // as before session 18 (NOTES.md section 46)
+  paper_filter.dense.filter.rho = 0.8;         // as before session 19 (NOTES.md section 47)
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
   EXPECT_GT(f.folds, 0);

@@ -19,13 +19,20 @@ enum class DenseDescriptor {
 };
 
 struct DenseOptions {
-  // The same skips as in the sparse stage (Section 4.8), but a looser ratio band: 0.8 instead of 0.95,
-  // because the winner triplet's targets are samples up to half a sampling radius off their true
-  // images (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8; NOTES.md).
+  // The same skips as in the sparse stage (Section 4.8), but a looser ratio band: 0.5 instead of 0.95.
+  // The winner triplet's targets are samples up to half a sampling radius off their true images
+  // (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8), and the data's pairs
+  // are less isometric than the band: the TOSCA dog's true distances differ by 9 % on average between
+  // its poses, and at 0.8 its two near paws (22 % of its vertices, next to two triplet vertices) had
+  // no candidate, though let through they are matched as well as the rest (D_grd 6.08 -> 6.05). The
+  // paper leaves nothing unmatched on clean pairs (its Section 5.3.3). At 0.5 the band still refuses a
+  // vertex whose distance to a triplet vertex halves or doubles: TOSCA 7.63 at 5.2 % unmatched ->
+  // 7.60 at 1.8 %, SCAPE 6.11 / 2.6 % -> 6.09 / 0.6 %, SHREC'19 4.21 / 8.8 % -> 4.23 / 4.8 % (NOTES.md
+  // section 47). Where the topology differs the matcher turns the filter off.
   // The HKS tolerance is looser too, 0.2 instead of 0.1: on pairs far from isometric the HKS of the
   // right vertex drifts (SCAPE 002->007: 16 % unmatched at 0.1, 6 % at 0.2, the same D_grd); on all
   // of SCAPE unmatched 7.1 % -> 3.9 %, mean D_grd 18.07 -> 18.34 (NOTES.md).
-  FilterOptions filter{.rho = 0.8, .hks_tolerance = 0.2};
+  FilterOptions filter{.rho = 0.5, .hks_tolerance = 0.2};
   // Default AnchorDistances: on SCAPE 000->001 D_grd 2.49 against 5.98 with heat vectors (NOTES.md).
   DenseDescriptor descriptor = DenseDescriptor::AnchorDistances;
   int neighbours = 48;              // AnchorDistances: candidates from the 48 nearest in anchor-distance space
