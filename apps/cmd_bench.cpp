@@ -323,6 +323,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"paper's brute force", {"--brute-score", "reodesics"}},
       {"ratio filter under noise", {"--ratio-filter-under-noise", "true"}},
       {"shortcut stages off", {"--shortcuts-under-noise", "false"}},
+      {"HKS prior off", {"--hks-prior", "0"}},
   };
   return configs;
 }

@@ -719,6 +719,21 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       say(fmt::format("shortcut polish: distortion {:.2f} -> {:.2f} edges (both sides; it weighs one), {} sweeps", before / T->mean_edge,
                       r.polished.distortion / T->mean_edge, r.polished.sweeps));
     }
+    // Stage 5f (not in the paper, polish.h): the winner's samples polished again with the HKS prior,
+    // which ties each image to the local shape where the distances alone let the images slide together.
+    if (o.hks_prior > 0 && (homeomorphic || o.hks_prior_under_noise) && r.polished.sweeps > 0) {
+      PolishOptions p = o.polish;
+      p.fold_guard = o.fold_guard;
+      p.shortcut_sign = r.shortcut_side;
+      p.shortcut_cap_radii = o.shortcut_cap_radii;
+      p.hks_weight = o.hks_prior;
+      p.max_sweeps = o.hks_sweeps;
+      const double before = r.polished.distortion;
+      r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
+      r.hks_prior_on = true;
+      say(fmt::format("HKS polish: distortion {:.2f} -> {:.2f} edges, {} sweeps", before / T->mean_edge,
+                      r.polished.distortion / T->mean_edge, r.polished.sweeps));
+    }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     // The polishing is over: its row cache and every row but the winner's are freed before the full
     // dense map, which allocates its own tables.
@@ -855,6 +870,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
+      {"hks_prior", o.hks_prior},
+      {"hks_prior_under_noise", o.hks_prior_under_noise},
+      {"hks_prior_on", r.hks_prior_on},
+      {"hks_sweeps", o.hks_sweeps},
       {"shortcuts_under_noise", o.shortcuts_under_noise},
       {"shortcut_cap_radii", o.shortcut_cap_radii},
       {"shortcut_sweeps", o.shortcut_sweeps},

@@ -114,16 +114,23 @@ struct Exclusion {
   }
 };
 
-// argmin over every target vertex of sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none), with
-// early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
+// argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
+// with early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
 // `exclusion`: vertices it excludes are never chosen. The polishing's inner loop (a fifth of a SCAPE
 // pair's time): with SSE2, four consecutive vertices at once, whose rows are four consecutive floats.
 // Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
 // and addss), a block stops once every lane has reached the best cost before it, and its lanes are
 // then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
+// PolishOptions::hks_weight: a target vertex v costs scale |f_s - f[v]| before any distance term.
+struct HksPrior {
+  const float* f = nullptr;  // f_T per target vertex
+  float f_s = 0;             // f_S of the sample being placed
+  float scale = 0;
+};
+
 int best_vertex(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
                 const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0,
-                const Exclusion* exclusion = nullptr) {
+                const Exclusion* exclusion = nullptr, const HksPrior* prior = nullptr) {
   int best = -1;
   float best_cost = std::numeric_limits<float>::infinity();
   const std::size_t K = want.size();
@@ -140,10 +147,11 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
   for (; v + 4 <= VT; v += 4) {
     // Lanes outside the ball start at infinity: they neither keep the block going nor win.
     __m128 cost = _mm_setzero_ps();
+    if (prior) cost = _mm_mul_ps(_mm_set1_ps(prior->scale), _mm_andnot_ps(sign, _mm_sub_ps(_mm_set1_ps(prior->f_s), _mm_loadu_ps(prior->f + v))));
     if (within) {
       const __m128 inside = _mm_cmple_ps(_mm_loadu_ps(within + v), limit);
       if (_mm_movemask_ps(inside) == 0) continue;
-      cost = _mm_andnot_ps(inside, inf);
+      cost = _mm_or_ps(_mm_and_ps(inside, cost), _mm_andnot_ps(inside, inf));
     }
     const __m128 bound = _mm_set1_ps(best_cost);
     for (std::size_t k = 0; k < K && _mm_movemask_ps(_mm_cmplt_ps(cost, bound)) != 0; ++k) {
@@ -162,7 +170,7 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
 #endif
   for (; v < VT; ++v) {
     if (within && !(within[v] <= radius)) continue;
-    float cost = 0;
+    float cost = prior ? prior->scale * std::abs(prior->f_s - prior->f[v]) : 0.0f;
     if (weight)
       for (std::size_t k = 0; k < K && cost < best_cost; ++k) cost += (*weight)[k] * gap(want[k], rows[k][v]);
     else
@@ -271,12 +279,33 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     return shortcut_sign != 0 && std::isfinite(g_t) && shortcut_sign * (g_t - g_s) > shortcut_cap;
   };
   auto pair_cost = [&](float g_s, float g_t) { return beyond_cap(g_s, g_t) ? shortcut_cap : gap(g_s, g_t); };
+  // PolishOptions::hks_weight: sample i's image v costs hks_scale[i] |f_S(s_i) - f_T(v)| on top of its
+  // weighted distance terms, hks_scale[i] = hks_weight x (the sum of i's pair weights) x the target's
+  // sampling radius / 0.1 (Section 4.8's HKS tolerance): a disagreement of 0.1 costs as much as every
+  // pair being hks_weight sampling radii off.
+  const bool hks_prior = options.hks_weight > 0;
+  std::vector<float> f_target, f_source(static_cast<std::size_t>(N), 0.0f), hks_scale(static_cast<std::size_t>(N), 0.0f);
+  if (hks_prior) {
+    require_hks(S, T);
+    f_target.resize(static_cast<std::size_t>(VT));
+    for (int v = 0; v < VT; ++v) f_target[static_cast<std::size_t>(v)] = static_cast<float>(T.hks[v]);
+    for (int i = 0; i < N; ++i) {
+      double weights = 0;
+      for (int j = 0; j < N; ++j)
+        if (j != i) weights += wt[static_cast<std::size_t>(i) * N + j];
+      f_source[static_cast<std::size_t>(i)] = static_cast<float>(S.hks[S.sample_vertex(i)]);
+      hks_scale[static_cast<std::size_t>(i)] = static_cast<float>(options.hks_weight * weights * T.sampling_radius / 0.1);
+    }
+  }
+  auto prior_cost = [&](int i, int v) {
+    return hks_prior ? hks_scale[static_cast<std::size_t>(i)] * std::abs(f_source[static_cast<std::size_t>(i)] - f_target[static_cast<std::size_t>(v)]) : 0.0f;
+  };
   auto distortion_of = [&](const std::vector<int>& img, std::vector<double>& residual) {
     residual.assign(static_cast<std::size_t>(N), 0.0);
     double total = 0;
     for (int i = 0; i < N; ++i) {
       const float* row = cache.row(img[static_cast<std::size_t>(i)]);
-      double sum = 0;
+      double sum = prior_cost(i, img[static_cast<std::size_t>(i)]);
       for (int j = 0; j < N; ++j)
         if (j != i) sum += wt[static_cast<std::size_t>(i) * N + j] * pair_cost(gs[static_cast<std::size_t>(i) * N + j], row[img[static_cast<std::size_t>(j)]]);
       residual[static_cast<std::size_t>(i)] = sum / std::max(1, N - 1);
@@ -334,10 +363,12 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
             exclusion.keepers.push_back({rows.back(), disagreement(j, image[static_cast<std::size_t>(j)])});
         }
       const Exclusion* ex = options.fold_guard || !exclusion.forced.empty() ? &exclusion : nullptr;
+      const HksPrior prior{f_target.data(), f_source[static_cast<std::size_t>(i)], hks_scale[static_cast<std::size_t>(i)]};
+      const HksPrior* pr = hks_prior ? &prior : nullptr;
       // The first sweep searches the whole target (an image may be far off); later ones the geodesic
       // ball of `local_radius` around the current image, which is where a converging image moves.
-      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex)
-                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex);
+      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr)
+                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex, pr);
       next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
     });
     int moved = 0;

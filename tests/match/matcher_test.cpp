@@ -181,7 +181,7 @@ TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
   o.progress = [&](const std::string& line) { lines.push_back(line); };
   o.detail = [&](const std::string& line) { details.push_back(line); };
   match(m, test::rigidly_moved(m), o);
-  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "polish:", "dense map:"};
+  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "HKS polish:", "polish:", "dense map:"};
   ASSERT_EQ(lines.size(), stages.size());
   for (std::size_t k = 0; k < stages.size(); ++k) EXPECT_EQ(lines[k].rfind(stages[k], 0), 0u) << lines[k];
   ASSERT_FALSE(details.empty());
@@ -356,6 +356,7 @@ TEST(Matcher, RealScapePairNeedsTheReodesicRankingToo) {
   EXPECT_LT(e.unmatched_share, 0.05);
   MatchOptions geodesic;
   geodesic.sparse_ranking = MatchOptions::SparseRanking::Geodesic;
+  geodesic.hks_prior = 0;  // as measured (10.9); session 19's HKS prior brings that map to 9.0 too
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, geodesic).map, p->truth).d_grd, 10.0);
 }
 
@@ -403,6 +404,7 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   if (!p) GTEST_SKIP() << "no ../shared/data/tosca";
   MatchOptions on = session15_places();
   on.dense.filter.rho = 0.8;
+  on.hks_prior = 0;  // and without session 19's HKS prior (NOTES.md section 48)
   MatchOptions off = on;
   off.fold_guard = false;
   const MatchResult a = match(p->source, p->target, off);
@@ -415,7 +417,7 @@ TEST(Matcher, RealDogFoldIsUndoneByTheFoldGuard) {
   EXPECT_LT(eb.d_grd, 6.5);
   const EvalResult today = evaluate_map(p->target, match(p->source, p->target, MatchOptions{}).map, p->truth);
   EXPECT_LT(today.d_grd, 6.5);
-  EXPECT_LT(today.unmatched_share, 0.12);  // 22.4 % at the band of 0.8, 9.4 % at 0.5
+  EXPECT_LT(today.unmatched_share, 0.16);  // 22.4 % at the band of 0.8, 9.4 % at 0.5, 14.1 % with the HKS prior
 }
 
 // TOPKIDS kid02 -> kid00: kid02's hand is glued to its hip, so its extremities are two feet, the
@@ -499,6 +501,30 @@ TEST(Matcher, RealScapeTurnLosesByExtremityRigidity) {
   const MatchResult turned = match(p->source, p->target, off);
   EXPECT_EQ(turned.extremity_rigidity, 0.0);
   EXPECT_GT(evaluate_map(p->target, turned.map, p->truth).d_grd, 30.0);
+}
+
+// SCAPE 004->009: a right map whose samples the distances alone let slide (the poses are not isometric:
+// the truth's sample distortion polishes to 3.53 edges, the map's to 3.03). Polished once more with the
+// HKS prior (stage 5f) the winner is held to the local shape: D_grd 7.19 -> 4.49. The prior touches the
+// winner only, so the selection and its report are the same either way.
+TEST(Matcher, RealScapePairGainsByTheHksPrior) {
+  const auto p = real_pair("scape", "mesh004", "mesh009", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchOptions defaults;
+  ASSERT_GT(defaults.hks_prior, 0.0);
+  const MatchResult r = match(p->source, p->target, defaults);
+  MatchOptions off;
+  off.hks_prior = 0;
+  const MatchResult plain = match(p->source, p->target, off);
+  EXPECT_TRUE(r.hks_prior_on);
+  EXPECT_FALSE(plain.hks_prior_on);
+  EXPECT_EQ(r.winner_candidate, plain.winner_candidate);
+  EXPECT_EQ(r.refined_distortion, plain.refined_distortion);  // the same winner, through the same triplet
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  EXPECT_LT(e.d_grd, 5.5);
+  EXPECT_GT(ep.d_grd, 6.5);
+  EXPECT_LT(e.unmatched_share, 0.02);
+  EXPECT_EQ(match_report(r, defaults).at("parameters").at("hks_prior"), defaults.hks_prior);
 }
 
 // TOSCA centaur0 -> centaur1: a hand sample's image lies on the other hand's (90 edges off), and both
@@ -693,6 +719,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   const MatchResult r = match(p.tunnel, p.bent, {});
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
   EXPECT_FALSE(r.ratio_filter);
+  EXPECT_FALSE(r.hks_prior_on);  // not homeomorphic: no HKS prior either (MatchOptions::hks_prior_under_noise)
   const EvalResult e = evaluate_map(p.bent, r.map, p.truth);
   EXPECT_LT(e.d_grd, 4.5);
   EXPECT_LT(e.unmatched_share, 0.05);

@@ -57,6 +57,53 @@ TEST(Polish, RoughStartReturnsToTheTruthOnAnIsometricCopy) {
   for (const VertexMatch& x : p.map) EXPECT_NO_THROW(T.row(x.target));  // rows left for the dense map
 }
 
+// The HKS prior (PolishOptions::hks_weight) costs nothing at the truth of a rigidly moved copy (the
+// HKS agree there), so the images still return to it exactly from a rough start.
+TEST(Polish, HksPriorKeepsTheTruthOfAnIsometricCopy) {
+  const Mesh m = test::spiky_sphere(4);
+  ShapeData S(m, {}), T(moved_copy(m), {});
+  with_hks_and_truth(S, T);
+  SparseMap start;
+  for (int r = 0; r < 12; ++r) start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
+  std::vector<int> targets;
+  for (const VertexMatch& x : start) targets.push_back(x.target);
+  T.ensure_rows(targets);
+  PolishOptions o;
+  o.hks_weight = 0.4;
+  const PolishResult p = polish_samples(S, T, start, o);
+  for (const VertexMatch& x : p.map) EXPECT_EQ(x.source, x.target);
+  EXPECT_LT(p.distortion, 1e-6);
+  EXPECT_LT(p.objective, 1e-6);
+}
+
+// The prior's pull: on a copy stretched by a fifth along x (not isometric, and every HKS changes) the
+// images polished from the truth with the prior agree better in HKS than those polished without it,
+// and they pay for it in distance (the distances' optimum is elsewhere). Here that moves them further
+// from the truth (0.23 -> 1.07 edges): the prior is for pairs whose local shape the deformation keeps,
+// such as SCAPE's articulations (NOTES.md section 48), and the matcher applies it to the winner only.
+TEST(Polish, HksPriorTradesDistanceForDescriptorAgreement) {
+  const Mesh m = test::spiky_sphere(4);
+  Mesh stretched = m;
+  stretched.V.col(0) *= 1.2;
+  ShapeData S(m, {}), T(stretched, {});
+  const SparseMap truth = with_hks_and_truth(S, T);
+  std::vector<int> targets;
+  for (const VertexMatch& x : truth) targets.push_back(x.target);
+  T.ensure_rows(targets);
+  auto hks_gap = [&](const PolishResult& p) {
+    double sum = 0;
+    for (const VertexMatch& x : p.map) sum += std::abs(S.hks[x.source] - T.hks[x.target]);
+    return sum / static_cast<double>(p.map.size());
+  };
+  const PolishResult plain = polish_samples(S, T, truth, {});
+  PolishOptions o;
+  o.hks_weight = 0.4;
+  const PolishResult held = polish_samples(S, T, truth, o);
+  EXPECT_LT(hks_gap(held), 0.5 * hks_gap(plain));
+  EXPECT_GT(held.distortion, plain.distortion);
+  EXPECT_GT(held.objective, plain.objective);  // the objective counts the prior too
+}
+
 TEST(Polish, AWrongImageIsPulledBackByTheOthers) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(moved_copy(m), {});

@@ -204,6 +204,19 @@ struct MatchOptions {
   bool shortcuts_under_noise = true;
   double shortcut_cap_radii = 0.0;
   int shortcut_sweeps = 60;
+  // Stage 5f (not in the paper): once the selection is over, the winner's samples are polished again
+  // with the HKS prior of polish.h (PolishOptions::hks_weight), for `hks_sweeps` sweeps (with the
+  // shortcut stage's one-sided objective where that runs). SCAPE 6.09 -> 5.02 mean D_grd, FAUST 2.31
+  // -> 2.00, TOSCA 7.60 -> 5.64 (michael 16.2 -> 9.3), SHREC'19 4.23 -> 4.18, at weight 0.4 (0.1: SCAPE
+  // 5.68, 0.8: 5.83 with the prior in every polishing). Only the winner: with the prior in every
+  // candidate's polishing the TOSCA cat's selection went wrong (14.4 -> 53.2) and SHREC'19 lost
+  // (4.23 -> 4.60; NOTES.md section 48). 0: off.
+  double hks_prior = 0.4;
+  int hks_sweeps = 10;
+  // Stage 5f also where the two shapes are not homeomorphic (off): a tunnel's mouths and a glued
+  // contact change the HKS around them, and the prior moved right maps off (SCAPE with 3 tunnels
+  // 11.9 -> 12.7: 000->001 3.10 -> 5.78, 001->002 3.64 -> 6.07; TOPKIDS 14.1 -> 14.6).
+  bool hks_prior_under_noise = false;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
@@ -284,6 +297,7 @@ struct MatchResult {
   PolishResult polished;                // the winner's polished samples (empty when polishing is off)
   int folds = 0;                        // fold pairs among them before the fold guard (polish.h)
   int mirror_folds = 0;                 // mirror folds undone (polish.h)
+  bool hks_prior_on = false;            // stage 5f ran (MatchOptions::hks_prior)
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)

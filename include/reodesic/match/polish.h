@@ -55,6 +55,13 @@ struct PolishOptions {
   // the side the noise cannot reach counts (the matcher's stage 5e). shortcut_sign 0: off.
   int shortcut_sign = 0;
   double shortcut_cap_radii = 0.0;
+  // HKS prior (not in the paper): an image's cost adds the disagreement of Section 4.8's f (the HKS
+  // averaged over the heat times, divided by its max) between the sample and the target vertex, scaled
+  // so that a disagreement of 0.1 costs as much as every one of its pairs being hks_weight target
+  // sampling radii off. On a pose that is not isometric the distances alone let the images slide
+  // together (their optimum is off the truth: NOTES.md sections 12 and 26); the HKS ties each image to
+  // the local shape. 0: off (NOTES.md section 48).
+  double hks_weight = 0.0;
 };
 
 // One sample that must keep its image away from another's (a mirror fold undone): sample indices.
@@ -66,7 +73,7 @@ struct Apart {
 struct PolishResult {
   SparseMap map;               // one match per source sample (sample order), polished
   double distortion = 0;       // mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over sample pairs, unit-area units
-  double objective = 0;        // the weighted distortion the sweeps minimise
+  double objective = 0;        // the weighted distortion the sweeps minimise (with the HKS prior, if on)
   std::vector<double> residual;  // per sample: its weighted mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j
   int sweeps = 0;
   int moved_last = 0;          // images that moved in the last sweep (0: converged)
