@@ -707,13 +707,18 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // polished images; the winner is polished again, from its polished samples, with only the side of
     // each pair's difference that the noise cannot cause counted. The mirror folds' apart rules are
     // not carried over (fold_count is reported before this stage).
-    r.shortcut_side = o.shortcuts_under_noise ? shortcut_sign : 0;  // for 5e and the dense map's masks
-    if (r.shortcut_side != 0 && r.polished.sweeps > 0) {
+    r.shortcut_side = o.shortcuts_under_noise ? shortcut_sign : 0;  // for 5e, 5f and the dense map's masks
+    // The winner's later polishings (5e, 5f): with the fold guard, and one-sided where 5e runs.
+    auto winner_polishing = [&](int sweeps) {
       PolishOptions p = o.polish;
       p.fold_guard = o.fold_guard;
       p.shortcut_sign = r.shortcut_side;
       p.shortcut_cap_radii = o.shortcut_cap_radii;
-      p.max_sweeps = o.shortcut_sweeps;
+      p.max_sweeps = sweeps;
+      return p;
+    };
+    if (r.shortcut_side != 0 && r.polished.sweeps > 0) {
+      const PolishOptions p = winner_polishing(o.shortcut_sweeps);
       const double before = r.polished.distortion;
       r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
       say(fmt::format("shortcut polish: distortion {:.2f} -> {:.2f} edges (both sides; it weighs one), {} sweeps", before / T->mean_edge,
@@ -722,12 +727,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // Stage 5f (not in the paper, polish.h): the winner's samples polished again with the HKS prior,
     // which ties each image to the local shape where the distances alone let the images slide together.
     if (o.hks_prior > 0 && (homeomorphic || o.hks_prior_under_noise) && r.polished.sweeps > 0) {
-      PolishOptions p = o.polish;
-      p.fold_guard = o.fold_guard;
-      p.shortcut_sign = r.shortcut_side;
-      p.shortcut_cap_radii = o.shortcut_cap_radii;
+      PolishOptions p = winner_polishing(o.hks_sweeps);
       p.hks_weight = o.hks_prior;
-      p.max_sweeps = o.hks_sweeps;
       const double before = r.polished.distortion;
       r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
       r.hks_prior_on = true;
