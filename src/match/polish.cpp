@@ -114,13 +114,6 @@ struct Exclusion {
   }
 };
 
-// argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
-// with early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
-// `exclusion`: vertices it excludes are never chosen. The polishing's inner loop (a fifth of a SCAPE
-// pair's time): with SSE2, four consecutive vertices at once, whose rows are four consecutive floats.
-// Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
-// and addss), a block stops once every lane has reached the best cost before it, and its lanes are
-// then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
 // PolishOptions::hks_weight: a target vertex v costs scale |f_s - f[v]| before any distance term.
 struct HksPrior {
   const float* f = nullptr;  // f_T per target vertex
@@ -128,6 +121,13 @@ struct HksPrior {
   float scale = 0;
 };
 
+// argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
+// with early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
+// `exclusion`: vertices it excludes are never chosen. The polishing's inner loop (a fifth of a SCAPE
+// pair's time): with SSE2, four consecutive vertices at once, whose rows are four consecutive floats.
+// Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
+// and addss), a block stops once every lane has reached the best cost before it, and its lanes are
+// then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
 int best_vertex(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
                 const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0,
                 const Exclusion* exclusion = nullptr, const HksPrior* prior = nullptr) {

@@ -24,7 +24,7 @@ struct DenseOptions {
   // (SCAPE 002->003: 37 % of vertices had no candidate at 0.95, 0.1 % at 0.8), and the data's pairs
   // are less isometric than the band: the TOSCA dog's true distances differ by 9 % on average between
   // its poses, and at 0.8 its two near paws (22 % of its vertices, next to two triplet vertices) had
-  // no candidate, though let through they are matched as well as the rest (D_grd 6.08 -> 6.05). The
+  // no candidate, though let through they are matched as well as the rest (D_grd 6.08 -> 6.11). The
   // paper leaves nothing unmatched on clean pairs (its Section 5.3.3). At 0.5 the band still refuses a
   // vertex whose distance to a triplet vertex halves or doubles: TOSCA 7.63 at 5.2 % unmatched ->
   // 7.60 at 1.8 %, SCAPE 6.11 / 2.6 % -> 6.09 / 0.6 %, SHREC'19 4.21 / 8.8 % -> 4.23 / 4.8 % (NOTES.md

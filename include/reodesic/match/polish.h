@@ -74,7 +74,7 @@ struct PolishResult {
   SparseMap map;               // one match per source sample (sample order), polished
   double distortion = 0;       // mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over sample pairs, unit-area units
   double objective = 0;        // the weighted distortion the sweeps minimise (with the HKS prior, if on)
-  std::vector<double> residual;  // per sample: its weighted mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j
+  std::vector<double> residual;  // per sample: its weighted mean |g_S(s_i, s_j) - g_T(t_i, t_j)| over j (and its HKS prior)
   int sweeps = 0;
   int moved_last = 0;          // images that moved in the last sweep (0: converged)
 };
