@@ -29,6 +29,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--polish-weight", o.polish.weight_power, "polishing: weight (sigma / (d + sigma))^p towards near samples")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--hks-prior", o.hks_prior, "stage 5f: polish the winner's samples again with an HKS prior of this weight, in target sampling radii per 0.1 of HKS disagreement (0 = off; not in the paper)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--hks-prior-under-noise", o.hks_prior_under_noise, "with --hks-prior: also where the two shapes are not homeomorphic (tunnels, glued contacts change the HKS around them)")->capture_default_str();
+  app.add_option("--dense-hks-prior", o.dense_hks_prior, "the same HKS prior in the dense map's local refinement, where stage 5f runs (0 = off; not in the paper)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--hks-sweeps", o.hks_sweeps, "with --hks-prior: most sweeps of that polishing")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_option("--polish-radius", o.polish.local_radius, "polishing: sweeps after the first search this many sampling radii around each image")->capture_default_str()->check(CLI::Range(0.0, 1e9));
   app.add_option("--dense-weight", o.dense.anchor_weight_power, "dense map: weight (sigma / (d + sigma))^p towards near anchors")->capture_default_str()->check(CLI::Range(0.0, 10.0));

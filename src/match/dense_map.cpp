@@ -320,8 +320,12 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
         weight[static_cast<std::size_t>(k)] = std::pow(sigma / (d + sigma), power);
         rows[static_cast<std::size_t>(k)] = at[static_cast<std::size_t>(a)];
       }
+      double wsum = 0;
+      for (int k = 0; k < K; ++k) wsum += weight[static_cast<std::size_t>(k)];
+      const double prior = options.refine_hks_weight * wsum * T.sampling_radius / 0.1;
+      const double fv = prior > 0 ? S.hks[v] : 0.0;
       auto cost = [&](int u) {
-        double c = 0;
+        double c = prior > 0 ? prior * std::abs(fv - T.hks[u]) : 0.0;
         for (int k = 0; k < K; ++k) {
           const double t = rows[static_cast<std::size_t>(k)][u];
           c += weight[static_cast<std::size_t>(k)] * (std::isfinite(t) ? std::abs(want[static_cast<std::size_t>(k)] - t) : 1.0);

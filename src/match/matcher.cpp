@@ -745,6 +745,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     T->retain_rows(keep);
     DenseOptions dense = o.dense;
     dense.shortcut_sign = r.shortcut_side;
+    dense.refine_hks_weight = r.hks_prior_on ? o.dense_hks_prior : 0.0;
     best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense);
     if (dense.shortcut_sign != 0)
       say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
@@ -875,6 +876,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"hks_prior_under_noise", o.hks_prior_under_noise},
       {"hks_prior_on", r.hks_prior_on},
       {"hks_sweeps", o.hks_sweeps},
+      {"dense_hks_prior", o.dense_hks_prior},
       {"shortcuts_under_noise", o.shortcuts_under_noise},
       {"shortcut_cap_radii", o.shortcut_cap_radii},
       {"shortcut_sweeps", o.shortcut_sweeps},

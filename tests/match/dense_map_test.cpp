@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/core.h>
 
@@ -86,6 +87,52 @@ TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
   }
   EXPECT_GT(moved, 0);
   EXPECT_LT(mean_error(T, after.map), mean_error(T, before.map));
+}
+
+// The HKS prior in the refinement (DenseOptions::refine_hks_weight): on a rigidly moved copy every
+// HKS agrees at the truth, so the prior keeps an exact map exact.
+TEST(DenseMap, HksPriorKeepsAnExactMapExact) {
+  const Mesh a = test::spiky_sphere(4);
+  ShapeData S(a, {}), T(test::rigidly_moved(a), {});
+  const TrueAnchors t = true_anchors(S, T);
+  DenseOptions options;
+  options.refine_hks_weight = 0.2;
+  const DenseResult r = dense_map(S, T, t.anchors, t.triplet, options);
+  int exact = 0, matched = 0;
+  for (int v = 0; v < S.num_vertices(); ++v)
+    if (r.map[static_cast<std::size_t>(v)] >= 0) {
+      ++matched;
+      exact += r.map[static_cast<std::size_t>(v)] == v;
+    }
+  EXPECT_GT(matched, S.num_vertices() * 9 / 10);
+  EXPECT_GT(exact, matched * 97 / 100);
+}
+
+// The prior's pull: on a copy stretched by a fifth along x every HKS changes, and with the prior the
+// refined images agree better in HKS with their vertices than without it (the same filters and
+// candidates, so the same vertices are matched).
+TEST(DenseMap, HksPriorMovesImagesTowardsAgreeingHks) {
+  const Mesh a = test::spiky_sphere(4);
+  Mesh stretched = a;
+  stretched.V.col(0) *= 1.2;
+  ShapeData S(a, {}), T(stretched, {});
+  const TrueAnchors t = true_anchors(S, T);
+  DenseOptions off, on;
+  on.refine_hks_weight = 0.4;
+  const DenseResult plain = dense_map(S, T, t.anchors, t.triplet, off);
+  const DenseResult held = dense_map(S, T, t.anchors, t.triplet, on);
+  EXPECT_EQ(plain.unmatched, held.unmatched);
+  auto hks_gap = [&](const std::vector<int>& map) {
+    double sum = 0;
+    int n = 0;
+    for (int v = 0; v < S.num_vertices(); ++v)
+      if (const int u = map[static_cast<std::size_t>(v)]; u >= 0) {
+        sum += std::abs(S.hks[v] - T.hks[u]);
+        ++n;
+      }
+    return sum / n;
+  };
+  EXPECT_LT(hks_gap(held.map), 0.8 * hks_gap(plain.map));
 }
 
 // Where the filters leave a vertex nothing (a tight HKS tolerance on a bent pose), the two ways of

@@ -55,6 +55,11 @@ struct DenseOptions {
   int refine_anchors = 16;
   double refine_radius = 1.0;     // 0.5: FAUST 8.18 / 2.27, 1.0: 8.13 / 2.14 (mean / median), 2.0: as 1.0
   double refine_max_edges = 12;   // and at most this many mean edge lengths (the cost at high resolution)
+  // The HKS prior of polish.h in the local refinement (not in the paper): a candidate image u of v
+  // costs, besides its distance terms, refine_hks_weight x (the sum of v's anchor weights) x the
+  // target's sampling radius x |f_S(v) - f_T(u)| / 0.1, f being Section 4.8's HKS. 0 = off. The
+  // matcher sets it only where stage 5f runs (MatchOptions::dense_hks_prior).
+  double refine_hks_weight = 0.0;
   // Shortcuts (not in the paper; AnchorDistances only): +1 when the source has more handles, -1 when
   // the target has, 0 off. Anchor pairs whose distance on the noisy shape is shorter than on the other
   // by more than shortcut_relative of it plus shortcut_radii sampling radii are taken as shortened by

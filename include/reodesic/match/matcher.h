@@ -217,6 +217,12 @@ struct MatchOptions {
   // contact change the HKS around them, and the prior moved right maps off (SCAPE with 3 tunnels
   // 11.9 -> 12.7: 000->001 3.10 -> 5.78, 001->002 3.64 -> 6.07; TOPKIDS 14.1 -> 14.6).
   bool hks_prior_under_noise = false;
+  // The same prior in the dense map's local refinement (DenseOptions::refine_hks_weight), wherever
+  // stage 5f ran (not in the paper). Each set with `bench SET -- --dense-hks-prior W`, W = 0 / 0.1 /
+  // 0.2: SCAPE 5.02 / 4.92 / 4.90, FAUST 2.00 / 1.94 / 1.94, TOSCA 5.63 / 5.46 / 5.39, SHREC'19 4.18 /
+  // 4.18 / 4.24 (mixed connectivity: its per-vertex HKS is noisier), lion-cat 3.30 -> 3.52 at 0.2
+  // (NOTES.md section 49). 0: off.
+  double dense_hks_prior = 0.1;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
