@@ -41,7 +41,14 @@ void register_perturb(CLI::App& app) {
       throw InvalidInputError("perturb: give --tunnels K or --glue K with K >= 1");
     const Mesh in = read_mesh(args->in);
     const auto start = std::chrono::steady_clock::now();
-    const PerturbResult r = perturb(in, args->options);
+    // The shape that has no site (or other trouble) is named, as every input error is.
+    const PerturbResult r = [&] {
+      try {
+        return perturb(in, args->options);
+      } catch (const InvalidInputError& e) {
+        throw InvalidInputError(args->in + ": " + e.what());
+      }
+    }();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_mesh(args->out, r.mesh);
     if (!args->truth_out.empty())

@@ -47,8 +47,12 @@ NormalizedMesh normalize_unit_area(const Mesh& mesh) {
     area += af;
     weighted += af * (a + b + c) / 3.0;
   }
-  if (!(area > 0.0) || !std::isfinite(area) || !weighted.allFinite())
-    throw InvalidInputError("normalize_unit_area: surface area is zero or not finite");
+  if (mesh.num_faces() == 0) throw InvalidInputError("the mesh has no faces");
+  if (!std::isfinite(area) || !weighted.allFinite())
+    throw InvalidInputError("the surface area is not finite (a non-finite coordinate, or coordinates too large)");
+  if (!(area > 0.0))
+    throw InvalidInputError("the surface has no area (all " + std::to_string(mesh.num_faces()) +
+                            " faces are degenerate)");
 
   NormalizedMesh out;
   out.centroid = weighted / area;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <tuple>
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
@@ -791,6 +792,10 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   // reported in the input's indices. Without coincident vertices the meshes are used as they are.
   const WeldedMesh ws = weld_coincident(source), wt = weld_coincident(target);
   if (ws.merged == 0 && wt.merged == 0) return match_welded(source, target, options);
+  for (const auto& [in, welded, name] : {std::tie(source, ws, options.source_name), std::tie(target, wt, options.target_name)})
+    if (in.num_faces() > 0 && welded.mesh.num_faces() == 0)
+      throw InvalidInputError(fmt::format("{}: no faces left once its coincident vertices are joined ({} vertices became {})",
+                                          name, in.num_vertices(), welded.mesh.num_vertices()));
   if (options.progress)
     options.progress(fmt::format("welded coincident vertices: {} of {} in {}, {} of {} in {}", ws.merged,
                                  source.num_vertices(), options.source_name, wt.merged, target.num_vertices(),

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
+#include <fmt/core.h>
 
 #include <tbb/parallel_for.h>
 
@@ -108,6 +109,15 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
   // Unit area for the component that is matched (the largest): small debris or a second body must
   // not shrink it, or the two shapes' distances would no longer be comparable.
   const Components components = connected_components(graph);
+  // The method's own minimum, said in its terms before any stage trips over it: the samples are drawn
+  // on the largest component, and the Laplacian needs more vertices than eigenpairs.
+  if (components.largest_size < options.num_samples)
+    throw InvalidInputError(fmt::format("its largest connected component has {} vertices, fewer than the {} samples "
+                                        "(-N) the method draws on it",
+                                        components.largest_size, options.num_samples));
+  if (mesh.num_vertices() <= options.spectrum.num_eigenpairs)
+    throw InvalidInputError(fmt::format("{} vertices, too few for {} Laplacian eigenpairs (-E)", mesh.num_vertices(),
+                                        options.spectrum.num_eigenpairs));
   const double main_area = component_area(mesh, components);
   if (main_area > 0 && main_area < 1.0 - 1e-9) {
     const double grow = 1.0 / std::sqrt(main_area);

@@ -82,6 +82,11 @@ TEST(NormalizeUnitArea, RejectsZeroAndNonFiniteArea) {
   flat.F.resize(1, 3);
   flat.F << 0, 1, 2;
   EXPECT_THROW(normalize_unit_area(flat), InvalidInputError);
+  try {
+    normalize_unit_area(flat);
+  } catch (const InvalidInputError& e) {
+    EXPECT_STREQ(e.what(), "the surface has no area (all 1 faces are degenerate)");
+  }
   Mesh nan = grid(3, 3);
   nan.V(4, 0) = std::nan("");
   EXPECT_THROW(normalize_unit_area(nan), InvalidInputError);

@@ -267,6 +267,34 @@ TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
     ADD_FAILURE() << "no error";
   } catch (const InvalidInputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("tiny.off: ", 0), 0u) << e.what();
+    // ... and says why, in the method's terms (not a stage's internal name).
+    EXPECT_NE(std::string(e.what()).find("12 vertices, fewer than the 50 samples (-N)"), std::string::npos) << e.what();
+  }
+  // Enough vertices for 5 samples but not for the 15 eigenpairs of the spectrum.
+  MatchOptions few;
+  few.shape.num_samples = 5;
+  few.shape.num_extremities = 3;
+  try {
+    match(tiny, tiny, few);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("12 vertices, too few for 15 Laplacian eigenpairs (-E)"), std::string::npos) << e.what();
+  }
+}
+
+// A mesh whose vertices all coincide has no face left once they are joined: said so, named.
+TEST(Matcher, RejectsAShapeThatCollapsesWhenWelded) {
+  Mesh point;
+  point.V = Eigen::MatrixXd::Zero(3, 3);
+  point.F.resize(1, 3);
+  point.F << 0, 1, 2;
+  MatchOptions named;
+  named.source_name = "point.off";
+  try {
+    match(point, test::spiky_sphere(3), named);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInputError& e) {
+    EXPECT_STREQ(e.what(), "point.off: no faces left once its coincident vertices are joined (3 vertices became 1)");
   }
 }
 
