@@ -49,12 +49,12 @@ double mean_error(const ShapeData& T, const std::vector<int>& map) {
   return n ? sum / n / T.mean_edge : 0.0;
 }
 
-TEST(DenseMap, LocalRefinementKeepsAnExactMapExact) {
+// On a rigidly moved copy with the true anchors, nine in ten vertices are matched and 97 % of those
+// exactly (the truth is the identity).
+void expect_exact_on_a_rigid_copy(const DenseOptions& options) {
   const Mesh a = test::spiky_sphere(4);
   ShapeData S(a, {}), T(test::rigidly_moved(a), {});
   const TrueAnchors t = true_anchors(S, T);
-  DenseOptions options;
-  ASSERT_GT(options.refine_anchors, 0);
   const DenseResult r = dense_map(S, T, t.anchors, t.triplet, options);
   int exact = 0, matched = 0;
   for (int v = 0; v < S.num_vertices(); ++v)
@@ -64,6 +64,12 @@ TEST(DenseMap, LocalRefinementKeepsAnExactMapExact) {
     }
   EXPECT_GT(matched, S.num_vertices() * 9 / 10);
   EXPECT_GT(exact, matched * 97 / 100);
+}
+
+TEST(DenseMap, LocalRefinementKeepsAnExactMapExact) {
+  DenseOptions options;
+  ASSERT_GT(options.refine_anchors, 0);
+  expect_exact_on_a_rigid_copy(options);
 }
 
 TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
@@ -92,20 +98,9 @@ TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
 // The HKS prior in the refinement (DenseOptions::refine_hks_weight): on a rigidly moved copy every
 // HKS agrees at the truth, so the prior keeps an exact map exact.
 TEST(DenseMap, HksPriorKeepsAnExactMapExact) {
-  const Mesh a = test::spiky_sphere(4);
-  ShapeData S(a, {}), T(test::rigidly_moved(a), {});
-  const TrueAnchors t = true_anchors(S, T);
   DenseOptions options;
   options.refine_hks_weight = 0.2;
-  const DenseResult r = dense_map(S, T, t.anchors, t.triplet, options);
-  int exact = 0, matched = 0;
-  for (int v = 0; v < S.num_vertices(); ++v)
-    if (r.map[static_cast<std::size_t>(v)] >= 0) {
-      ++matched;
-      exact += r.map[static_cast<std::size_t>(v)] == v;
-    }
-  EXPECT_GT(matched, S.num_vertices() * 9 / 10);
-  EXPECT_GT(exact, matched * 97 / 100);
+  expect_exact_on_a_rigid_copy(options);
 }
 
 // The prior's pull: on a copy stretched by a fifth along x every HKS changes, and with the prior the
@@ -113,9 +108,7 @@ TEST(DenseMap, HksPriorKeepsAnExactMapExact) {
 // candidates, so the same vertices are matched).
 TEST(DenseMap, HksPriorMovesImagesTowardsAgreeingHks) {
   const Mesh a = test::spiky_sphere(4);
-  Mesh stretched = a;
-  stretched.V.col(0) *= 1.2;
-  ShapeData S(a, {}), T(stretched, {});
+  ShapeData S(a, {}), T(test::stretched_along_x(a), {});
   const TrueAnchors t = true_anchors(S, T);
   DenseOptions off, on;
   on.refine_hks_weight = 0.4;

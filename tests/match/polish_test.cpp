@@ -83,9 +83,7 @@ TEST(Polish, HksPriorKeepsTheTruthOfAnIsometricCopy) {
 // such as SCAPE's articulations (NOTES.md section 48), and the matcher applies it to the winner only.
 TEST(Polish, HksPriorTradesDistanceForDescriptorAgreement) {
   const Mesh m = test::spiky_sphere(4);
-  Mesh stretched = m;
-  stretched.V.col(0) *= 1.2;
-  ShapeData S(m, {}), T(stretched, {});
+  ShapeData S(m, {}), T(test::stretched_along_x(m), {});
   const SparseMap truth = with_hks_and_truth(S, T);
   std::vector<int> targets;
   for (const VertexMatch& x : truth) targets.push_back(x.target);

@@ -50,6 +50,13 @@ inline Mesh rigidly_moved(const Mesh& m, double scale = 1.0) {
   return out;
 }
 
+// A copy stretched by `factor` along x: not isometric, and every HKS changes (the HKS priors' tests).
+inline Mesh stretched_along_x(const Mesh& m, double factor = 1.2) {
+  Mesh out = m;
+  out.V.col(0) *= factor;
+  return out;
+}
+
 // Vertex i of the result is vertex perm[i] of m.
 inline Mesh permuted(const Mesh& m, const std::vector<int>& perm) {
   std::vector<int> inverse(perm.size());
