@@ -220,7 +220,7 @@ struct MatchOptions {
   // The same prior in the dense map's local refinement (DenseOptions::refine_hks_weight), wherever
   // stage 5f ran (not in the paper). Each set with `bench SET -- --dense-hks-prior W`, W = 0 / 0.1 /
   // 0.2: SCAPE 5.02 / 4.92 / 4.90, FAUST 2.00 / 1.94 / 1.94, TOSCA 5.63 / 5.46 / 5.39, SHREC'19 4.18 /
-  // 4.18 / 4.24 (mixed connectivity: its per-vertex HKS is noisier), lion-cat 3.30 -> 3.52 at 0.2
+  // 4.18 / 4.24 (its meshes' connectivities differ, and so do their HKS at the truth), lion-cat 3.30 -> 3.52 at 0.2
   // (NOTES.md section 49). 0: off.
   double dense_hks_prior = 0.1;
   RigidityOptions rigidity;
