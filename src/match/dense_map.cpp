@@ -314,14 +314,14 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
       std::partial_sort(near.begin(), near.begin() + K, near.end());
       // Another component, or (shortcut masks) fewer than K anchors kept: the image stays.
       if (!std::isfinite(near[static_cast<std::size_t>(K - 1)].first)) continue;
+      double wsum = 0;
       for (int k = 0; k < K; ++k) {
         const auto [d, a] = near[static_cast<std::size_t>(k)];
         want[static_cast<std::size_t>(k)] = d;
         weight[static_cast<std::size_t>(k)] = std::pow(sigma / (d + sigma), power);
+        wsum += weight[static_cast<std::size_t>(k)];
         rows[static_cast<std::size_t>(k)] = at[static_cast<std::size_t>(a)];
       }
-      double wsum = 0;
-      for (int k = 0; k < K; ++k) wsum += weight[static_cast<std::size_t>(k)];
       const double prior = options.refine_hks_weight * wsum * T.sampling_radius / 0.1;
       const double fv = prior > 0 ? S.hks[v] : 0.0;
       auto cost = [&](int u) {

@@ -533,8 +533,9 @@ TEST(Matcher, RealScapeTurnLosesByExtremityRigidity) {
 
 // SCAPE 004->009: a right map whose samples the distances alone let slide (the poses are not isometric:
 // the truth's sample distortion polishes to 3.53 edges, the map's to 3.03). Polished once more with the
-// HKS prior (stage 5f) the winner is held to the local shape: D_grd 7.19 -> 4.49. The prior touches the
-// winner only, so the selection and its report are the same either way.
+// HKS prior (stage 5f) the winner is held to the local shape: D_grd 7.19 -> 4.49 (4.43 with the same
+// prior in the dense refinement, which hks_prior = 0 switches off too). The prior touches the winner
+// only, so the selection and its report are the same either way.
 TEST(Matcher, RealScapePairGainsByTheHksPrior) {
   const auto p = real_pair("scape", "mesh004", "mesh009", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/scape";
