@@ -6,6 +6,7 @@
 #include <deque>
 #include <map>
 #include <optional>
+#include <queue>
 
 #include <tbb/parallel_for.h>
 
@@ -235,13 +236,19 @@ std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeDat
 
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
                             PolishRowCache* shared, const std::vector<Apart>& apart) {
-  const int N = S.num_samples(), VT = T.num_vertices();
+  return polish_points(S, T, S.samples.sources, start, options, shared, apart);
+}
+
+PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<int>& points, const SparseMap& start,
+                           const PolishOptions& options, PolishRowCache* shared, const std::vector<Apart>& apart) {
+  const int N = static_cast<int>(points.size()), VT = T.num_vertices();
+  auto point = [&](int i) { return points[static_cast<std::size_t>(i)]; };
   if (options.fold_guard) require_hks(S, T);
   PolishResult out;
   // g_S between samples.
   std::vector<float> gs(static_cast<std::size_t>(N) * N);
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) gs[static_cast<std::size_t>(i) * N + j] = static_cast<float>(S.samples.dist(i, S.sample_vertex(j)));
+    for (int j = 0; j < N; ++j) gs[static_cast<std::size_t>(i) * N + j] = static_cast<float>(S.g(point(i), point(j)));
 
   // First images: Eq. (10) with L1 against the start map, over the whole target.
   std::vector<int> image(static_cast<std::size_t>(N), 0);
@@ -256,13 +263,13 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     for (const auto& r : rows_f) rows.push_back(r.data());
     tbb::parallel_for(0, N, [&](int i) {
       std::vector<float> want;
-      for (const VertexMatch& m : start) want.push_back(static_cast<float>(S.g(m.source, S.sample_vertex(i))));
+      for (const VertexMatch& m : start) want.push_back(static_cast<float>(S.g(m.source, point(i))));
       image[static_cast<std::size_t>(i)] = std::max(0, best_vertex(VT, want, rows));
     });
   }
 
   const double wpow = options.weight_power;
-  const float sigma = static_cast<float>(S.sampling_radius);
+  const float sigma = static_cast<float>(options.weight_sigma_radii * S.sampling_radius);
   // The pair weights, once (they depend on g_S alone).
   std::vector<float> wt(gs.size());
   for (std::size_t k = 0; k < gs.size(); ++k) wt[k] = static_cast<float>(std::pow(sigma / (gs[k] + sigma), wpow));
@@ -293,7 +300,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
       double weights = 0;
       for (int j = 0; j < N; ++j)
         if (j != i) weights += wt[static_cast<std::size_t>(i) * N + j];
-      f_source[static_cast<std::size_t>(i)] = static_cast<float>(S.hks[S.sample_vertex(i)]);
+      f_source[static_cast<std::size_t>(i)] = static_cast<float>(S.hks[point(i)]);
       hks_scale[static_cast<std::size_t>(i)] = static_cast<float>(options.hks_weight * weights * T.sampling_radius / 0.1);
     }
   }
@@ -314,7 +321,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     return total / std::max(1, N);
   };
 
-  auto disagreement = [&](int i, int image_i) { return std::abs(S.hks[S.sample_vertex(i)] - T.hks[image_i]); };
+  auto disagreement = [&](int i, int image_i) { return std::abs(S.hks[point(i)] - T.hks[image_i]); };
   // With the guard, a configuration with a fold (one the rule decides) is never kept as the best while
   // one without has been seen: the folded start usually has the lower objective (that is how it held).
   const float apart_radius = static_cast<float>(options.apart_radii * T.sampling_radius);
@@ -345,9 +352,13 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     // under any thread count).
     std::vector<int> next(image.size());
     tbb::parallel_for(0, N, [&](int i) {
+      if (options.alternate_halves && i % 2 != sweep % 2) {
+        next[static_cast<std::size_t>(i)] = image[static_cast<std::size_t>(i)];
+        return;
+      }
       std::vector<float> want, weight;
       std::vector<const float*> rows;
-      Exclusion exclusion{.keepers = {}, .forced = {}, .forced_radius = apart_radius, .radius = fold_target, .f_source = options.fold_guard ? S.hks[S.sample_vertex(i)] : 0.0,
+      Exclusion exclusion{.keepers = {}, .forced = {}, .forced_radius = apart_radius, .radius = fold_target, .f_source = options.fold_guard ? S.hks[point(i)] : 0.0,
                           .f_target = &T.hks, .options = &options};
       for (const Apart& a : apart)
         if (a.leaver == i) exclusion.forced.push_back(cache.row(image[static_cast<std::size_t>(a.keeper)]));
@@ -367,15 +378,17 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
       const HksPrior* pr = hks_prior ? &prior : nullptr;
       // The first sweep searches the whole target (an image may be far off); later ones the geodesic
       // ball of `local_radius` around the current image, which is where a converging image moves.
-      const int v = sweep == 0 ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr)
+      const int v = sweep < (options.alternate_halves ? 2 : 1) ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr)
                                : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex, pr);
       next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
     });
     int moved = 0;
     for (int i = 0; i < N; ++i) moved += next[static_cast<std::size_t>(i)] != image[static_cast<std::size_t>(i)];
     out.sweeps = sweep + 1;
+    // With alternate halves, converged once neither half moves.
+    const int moved_before = out.moved_last;
     out.moved_last = moved;
-    if (moved == 0) break;
+    if (moved == 0 && (!options.alternate_halves || (sweep > 0 && moved_before == 0))) break;
     // Jacobi sweeps often end in a two-cycle (two groups of images trading places). The sweeps are
     // deterministic, so once a configuration repeats the one of two sweeps ago, both have been scored
     // and nothing new can come: stop (the same result, fewer Dijkstra rows).
@@ -394,7 +407,7 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     }
   }
   cache.require(best_image);
-  for (int i = 0; i < N; ++i) out.map.push_back({S.sample_vertex(i), best_image[static_cast<std::size_t>(i)], 0});
+  for (int i = 0; i < N; ++i) out.map.push_back({point(i), best_image[static_cast<std::size_t>(i)], 0});
   {
     double plain = 0;
     for (int i = 0; i < N; ++i) {
@@ -414,6 +427,51 @@ PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& s
     T.add_row(v, std::move(wide));
   }
   return out;
+}
+
+std::vector<int> farthest_points_beyond_samples(ShapeData& S, int total) {
+  std::vector<int> points = S.samples.sources;
+  const int VS = S.num_vertices();
+  // Distance to the nearest point so far; vertices no sample reaches (other components) stay out.
+  std::vector<double> nearest(static_cast<std::size_t>(VS), kUnreachable);
+  for (int p : points) {
+    const double* row = S.row(p);
+    for (int v = 0; v < VS; ++v) nearest[static_cast<std::size_t>(v)] = std::min(nearest[static_cast<std::size_t>(v)], row[v]);
+  }
+  // Each new point lowers `nearest` only within its own Voronoi cell, so a Dijkstra from it that stops
+  // wherever it does not improve on `nearest` updates the field exactly (`nearest` obeys the triangle
+  // inequality along edges, so no better path runs through a vertex it does not improve) at the cost
+  // of the cell (about #V / total vertices), not of the shape. The full rows are computed afterwards,
+  // in parallel.
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  const EdgeGraph& g = S.graph;
+  while (static_cast<int>(points.size()) < total) {
+    int far = -1;
+    for (int v = 0; v < VS; ++v)
+      if (std::isfinite(nearest[static_cast<std::size_t>(v)]) && nearest[static_cast<std::size_t>(v)] > 0 &&
+          (far < 0 || nearest[static_cast<std::size_t>(v)] > nearest[static_cast<std::size_t>(far)]))
+        far = v;
+    if (far < 0) break;  // every vertex of the component is a point already
+    points.push_back(far);
+    nearest[static_cast<std::size_t>(far)] = 0;
+    queue.push({0.0, far});
+    while (!queue.empty()) {
+      const auto [d, u] = queue.top();
+      queue.pop();
+      if (d > nearest[static_cast<std::size_t>(u)]) continue;  // a stale entry
+      for (int e = g.offsets[static_cast<std::size_t>(u)]; e < g.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+        const int w = g.neighbors[static_cast<std::size_t>(e)];
+        const double dw = d + g.lengths[static_cast<std::size_t>(e)];
+        if (dw < nearest[static_cast<std::size_t>(w)]) {
+          nearest[static_cast<std::size_t>(w)] = dw;
+          queue.push({dw, w});
+        }
+      }
+    }
+  }
+  S.ensure_rows(points);
+  return points;
 }
 
 int undo_mirror_folds(const ShapeData& S, ShapeData& T, PolishResult& polished, const PolishOptions& options,

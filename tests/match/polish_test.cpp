@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "reodesic/match/polish.h"
 #include "reodesic/spectral/spectrum.h"
@@ -285,6 +286,66 @@ TEST(Polish, ShortcutCapStillReturnsARoughStartToTheTruthUnderATunnel) {
   PolishOptions wrong = capped;
   wrong.shortcut_sign = -1;
   EXPECT_GT(polish_samples(S, T, truth, wrong).objective, 1.1 * tc.objective);
+}
+
+// The fine anchors' points (farthest_points_beyond_samples): the samples first, then each new point
+// the vertex farthest from all before it, so the spacing never grows; each point has a row on S.
+TEST(Polish, FarthestPointsContinueTheSamples) {
+  ShapeData S(test::spiky_sphere(4), {});
+  const int total = 140;
+  const std::vector<int> points = farthest_points_beyond_samples(S, total);
+  ASSERT_EQ(static_cast<int>(points.size()), total);
+  for (int r = 0; r < S.num_samples(); ++r) EXPECT_EQ(points[static_cast<std::size_t>(r)], S.sample_vertex(r));
+  std::vector<int> sorted = points;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+  double last_spacing = std::numeric_limits<double>::infinity();
+  for (int k = S.num_samples(); k < total; ++k) {
+    // Its distance to the nearest earlier point, and the largest such distance over all vertices.
+    double spacing = std::numeric_limits<double>::infinity(), largest = 0;
+    for (int v = 0; v < S.num_vertices(); ++v) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < k; ++j) nearest = std::min(nearest, S.g(points[static_cast<std::size_t>(j)], v));
+      largest = std::max(largest, nearest);
+      if (v == points[static_cast<std::size_t>(k)]) spacing = nearest;
+    }
+    EXPECT_DOUBLE_EQ(spacing, largest) << "point " << k;
+    EXPECT_LE(spacing, last_spacing);
+    last_spacing = spacing;
+  }
+}
+
+// polish_points with more points than samples: from a rough start (12 samples, 3 edges off) every
+// one of 140 points on a rigidly moved copy comes back to its true vertex.
+TEST(Polish, PointsBeyondTheSamplesReturnToTheTruthOnAnIsometricCopy) {
+  const Mesh m = test::spiky_sphere(4);
+  ShapeData S(m, {}), T(moved_copy(m), {});
+  const std::vector<int> points = farthest_points_beyond_samples(S, 140);
+  SparseMap start;
+  std::vector<int> targets;
+  for (int r = 0; r < 12; ++r) {
+    start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
+    targets.push_back(start.back().target);
+  }
+  T.ensure_rows(targets);
+  const PolishResult p = polish_points(S, T, points, start, {});
+  ASSERT_EQ(p.map.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(p.map[i].source, points[i]);
+    EXPECT_EQ(p.map[i].target, points[i]);
+  }
+  EXPECT_LT(p.distortion, 1e-6);
+  // Moving the even and the odd points in turn (the matcher's fine polishing) finds the same truth.
+  PolishOptions halves;
+  halves.alternate_halves = true;
+  halves.max_sweeps = 20;
+  const PolishResult h = polish_points(S, T, points, start, halves);
+  for (std::size_t i = 0; i < points.size(); ++i) EXPECT_EQ(h.map[i].target, points[i]);
+  // With the samples as its points it is polish_samples.
+  const PolishResult a = polish_points(S, T, S.samples.sources, start, {}), b = polish_samples(S, T, start, {});
+  ASSERT_EQ(a.map.size(), b.map.size());
+  for (std::size_t i = 0; i < a.map.size(); ++i) EXPECT_EQ(a.map[i].target, b.map[i].target);
+  EXPECT_EQ(a.objective, b.objective);
 }
 
 }  // namespace

@@ -25,6 +25,10 @@ struct PolishOptions {
   // changes a distance in proportion to its length, so near samples pin an image more precisely.
   // SCAPE 000->001: sample error 1.93 / 1.62 / 1.32 edges at p = 0 / 1 / 2 (NOTES.md).
   double weight_power = 2.0;
+  double weight_sigma_radii = 1.0;  // sigma of the pair weights, in source sampling radii
+  // Sweeps move the even-numbered images and the odd-numbered ones in turn (each against the others'
+  // current places) instead of all at once: many near images moved together overshoot together.
+  bool alternate_halves = false;
   // Sweeps after the first search the geodesic ball of this many target sampling radii around each
   // image (the first searches the whole target).
   double local_radius = 2.0;  // SCAPE 002->003: D_grd 7.32 at 1, 5.06 at 2 and with the whole target
@@ -125,6 +129,17 @@ std::vector<std::pair<int, int>> mirror_folds(const ShapeData& S, const ShapeDat
 // `apart`: samples whose images must stay apart_radii from another's, at every sweep and in the result.
 PolishResult polish_samples(const ShapeData& S, ShapeData& T, const SparseMap& start, const PolishOptions& options,
                             PolishRowCache* cache = nullptr, const std::vector<Apart>& apart = {});
+
+// The same polishing for any source vertices `points` (each with a distance row on S: ensure_rows), not
+// just the sample table's: the first images are the Eq. (10) optimum against `start`, then every image
+// is polished against all the others. polish_samples() is this with the samples.
+PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<int>& points, const SparseMap& start,
+                           const PolishOptions& options, PolishRowCache* cache = nullptr, const std::vector<Apart>& apart = {});
+
+// Farthest-point sampling continued from S's samples up to `total` points (the samples first, in their
+// order; ties to the lower vertex): each new point is the vertex of the samples' component farthest
+// from all chosen so far. Leaves a distance row on S for every point (ensure_rows).
+std::vector<int> farthest_points_beyond_samples(ShapeData& S, int total);
 
 // Mirror folds undone (the matcher's stage 5d, not in the paper): an isometry is injective, so of two
 // far samples on one image one is wrong, and where the HKS cannot say which (mirror partners), each
