@@ -324,6 +324,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"ratio filter under noise", {"--ratio-filter-under-noise", "true"}},
       {"shortcut stages off", {"--shortcuts-under-noise", "false"}},
       {"HKS prior off", {"--hks-prior", "0"}},
+      {"fine anchors off", {"--fine-anchors", "0"}},
   };
   return configs;
 }

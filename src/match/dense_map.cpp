@@ -351,7 +351,8 @@ void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anc
 }  // namespace
 
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
-                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only) {
+                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only,
+                      const SparseMap& refinement_anchors) {
   const int VS = S.num_vertices(), VT = T.num_vertices();
   if (S.hks.size() != VS || T.hks.size() != VT || triplet.size() != 3)
     throw Error("internal: dense_map needs both shapes' heat times set (ShapeData::set_heat_times) and a triplet");
@@ -592,7 +593,10 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
       out.map[static_cast<std::size_t>(v)] = arg;
     });
   }
-  if (options.refine_anchors > 0 && only.empty()) refine_locally(S, T, anchors, options, shortcuts.get(), out.map);
+  if (options.refine_anchors > 0 && only.empty()) {
+    if (refinement_anchors.empty()) refine_locally(S, T, anchors, options, shortcuts.get(), out.map);
+    else refine_locally(S, T, refinement_anchors, options, nullptr, out.map);
+  }
 
   double total = 0;
   for (int v : sources) {

@@ -736,6 +736,23 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       say(fmt::format("HKS polish: distortion {:.2f} -> {:.2f} edges, {} sweeps", before / T->mean_edge,
                       r.polished.distortion / T->mean_edge, r.polished.sweeps));
     }
+    // Stage 5g (not in the paper, polish.h): fine anchors. The samples are continued by farthest points
+    // up to `fine_anchors`, each placed against the polished samples and all polished together; the
+    // dense map's local refinement then re-places each image against its nearest fine anchors.
+    if (o.fine_anchors > S->num_samples() && o.dense.refine_anchors > 0 && r.polished.sweeps > 0 &&
+        (homeomorphic || o.fine_under_noise)) {
+      const auto t_fine = Clock::now();
+      const std::vector<int> points = farthest_points_beyond_samples(*S, o.fine_anchors);
+      PolishOptions p = winner_polishing(o.fine_sweeps);
+      p.hks_weight = r.hks_prior_on ? o.hks_prior : 0.0;
+      p.local_radius = o.fine_radius;
+      p.weight_sigma_radii = o.fine_weight_radii;
+      p.alternate_halves = o.fine_alternate;
+      r.fine = polish_points(*S, *T, points, r.polished.map, p, &rows);
+      r.times.fine = since(t_fine);
+      say(fmt::format("fine anchors: {} points polished, distortion {:.2f} edges, {} sweeps ({:.2f} s)", r.fine.map.size(),
+                      r.fine.distortion / T->mean_edge, r.fine.sweeps, r.times.fine));
+    }
     adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
     // The polishing is over: its row cache and every row but the winner's are freed before the full
     // dense map, which allocates its own tables.
@@ -743,11 +760,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     std::vector<int> keep;
     for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
     for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
+    for (const VertexMatch& m : r.fine.map) keep.push_back(m.target);
     T->retain_rows(keep);
     DenseOptions dense = o.dense;
     dense.shortcut_sign = r.shortcut_side;
     dense.refine_hks_weight = r.hks_prior_on ? o.dense_hks_prior : 0.0;
-    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense);
+    if (!r.fine.map.empty()) dense.refine_anchors = o.fine_refine_anchors;  // (stage 5g runs only with the refinement on)
+    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense, {}, r.fine.map);
     if (dense.shortcut_sign != 0)
       say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
                       best_run.dense.shortcut_pairs, best_run.dense.shortcut_vertices));
@@ -771,7 +790,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.trusted_twin = best_run.trusted;
   r.polish_rows = rows.computed_rows();
   r.map = r.dense.map;
-  r.times.dense = since(t0);
+  r.times.dense = since(t0) - r.times.fine;
   r.times.total = since(start);
   say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", r.anchors.size(),
                   r.dense.mean_candidates, r.dense.unmatched, r.times.dense));
@@ -881,6 +900,13 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"hks_prior_under_noise", o.hks_prior_under_noise},
       {"hks_prior_on", r.hks_prior_on},
       {"hks_sweeps", o.hks_sweeps},
+      {"fine_anchors", o.fine_anchors},
+      {"fine_sweeps", o.fine_sweeps},
+      {"fine_radius", o.fine_radius},
+      {"fine_weight_radii", o.fine_weight_radii},
+      {"fine_under_noise", o.fine_under_noise},
+      {"fine_alternate", o.fine_alternate},
+      {"fine_refine_anchors", o.fine_refine_anchors},
       {"dense_hks_prior", o.dense_hks_prior},
       {"shortcuts_under_noise", o.shortcuts_under_noise},
       {"shortcut_cap_radii", o.shortcut_cap_radii},
@@ -950,6 +976,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                    {"folds_before_guard", r.folds},
                    {"mirror_folds_undone", r.mirror_folds},
                    {"geodesic_rows", r.polish_rows}};
+  j["fine_anchors"] = {{"pairs", pairs_json(r.fine.map)},
+                       {"distortion", number_or_null(r.fine.distortion)},
+                       {"sweeps", r.fine.sweeps},
+                       {"moved_last_sweep", r.fine.moved_last}};
   j["dense_triplet"] = pairs_json(r.dense_triplet);
   j["anchors"] = {{"count", r.anchors.size()}};
   j["dense"] = {{"source_vertices", r.source_vertices},
@@ -969,7 +999,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"extremity_rigidity", r.extremity_rigidity}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
-                {"selection", r.times.selection}, {"dense", r.times.dense}, {"total", r.times.total}};
+                {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense},
+                {"total", r.times.total}};
   return j;
 }
 

@@ -10,6 +10,7 @@
 
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/match/dense_map.h"
+#include "reodesic/match/polish.h"
 #include "reodesic/match/shape_data.h"
 #include "reodesic/shapes/procedural.h"
 #include "reodesic/spectral/spectrum.h"
@@ -93,6 +94,27 @@ TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
   }
   EXPECT_GT(moved, 0);
   EXPECT_LT(mean_error(T, after.map), mean_error(T, before.map));
+}
+
+// Fine anchors (the matcher's stage 5g): refined against the nearest of 200 true anchors instead of the
+// 50 samples, the bent pose's map comes closer to the truth, and the same vertices are matched.
+TEST(DenseMap, LocalRefinementAgainstFineAnchorsComesCloserToTheTruth) {
+  FigureOptions rest, bent;
+  bent.pose = 1.0;
+  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
+  const TrueAnchors t = true_anchors(S, T);
+  SparseMap fine;
+  std::vector<int> targets;
+  for (int v : farthest_points_beyond_samples(S, 200)) {
+    fine.push_back({v, v, 0.0});
+    targets.push_back(v);
+  }
+  T.ensure_rows(targets);
+  const DenseOptions options;
+  const DenseResult coarse = dense_map(S, T, t.anchors, t.triplet, options);
+  const DenseResult refined = dense_map(S, T, t.anchors, t.triplet, options, {}, fine);
+  EXPECT_EQ(coarse.unmatched, refined.unmatched);
+  EXPECT_LT(mean_error(T, refined.map), 0.8 * mean_error(T, coarse.map));
 }
 
 // The HKS prior in the refinement (DenseOptions::refine_hks_weight): on a rigidly moved copy every

@@ -181,7 +181,7 @@ TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
   o.progress = [&](const std::string& line) { lines.push_back(line); };
   o.detail = [&](const std::string& line) { details.push_back(line); };
   match(m, test::rigidly_moved(m), o);
-  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "HKS polish:", "polish:", "dense map:"};
+  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "HKS polish:", "fine anchors:", "polish:", "dense map:"};
   ASSERT_EQ(lines.size(), stages.size());
   for (std::size_t k = 0; k < stages.size(); ++k) EXPECT_EQ(lines[k].rfind(stages[k], 0), 0u) << lines[k];
   ASSERT_FALSE(details.empty());
@@ -331,9 +331,35 @@ TEST(Matcher, RealScapePairWithinBound) {
   const MatchResult r = match(p->source, p->target, {});
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_LT(e.unmatched_share, 0.05);
-  // 1.74 with the dense map's local refinement, 1.83 without, 2.66 without polishing; the paper's
-  // SCAPE mean is 1.13.
-  EXPECT_LT(e.d_grd, 2.1);
+  // 1.33 with the fine anchors (stage 5g), 1.94 without, 2.66 without polishing; the paper's SCAPE
+  // mean is 1.13.
+  EXPECT_LT(e.d_grd, 1.6);
+}
+
+// Stage 5g on SCAPE 000->001: the same winner through the same triplet, but the dense map refined
+// against 300 polished fine anchors instead of 16 of the 50 samples: D_grd 1.94 -> 1.33.
+TEST(Matcher, RealScapePairGainsByTheFineAnchors) {
+  const auto p = real_pair("scape", "mesh000", "mesh001", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchOptions defaults;
+  ASSERT_GT(defaults.fine_anchors, defaults.shape.num_samples);
+  const MatchResult r = match(p->source, p->target, defaults);
+  MatchOptions off;
+  off.fine_anchors = 0;
+  const MatchResult plain = match(p->source, p->target, off);
+  ASSERT_EQ(static_cast<int>(r.fine.map.size()), defaults.fine_anchors);
+  EXPECT_TRUE(plain.fine.map.empty());
+  EXPECT_EQ(r.winner_candidate, plain.winner_candidate);
+  EXPECT_EQ(r.refined_distortion, plain.refined_distortion);
+  EXPECT_EQ(r.dense.unmatched, plain.dense.unmatched);  // the refinement moves images only
+  // The fine anchors begin with the samples (farthest-point order).
+  for (std::size_t i = 0; i < r.polished.map.size(); ++i) EXPECT_EQ(r.fine.map[i].source, r.polished.map[i].source);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  EXPECT_LT(e.d_grd, 1.5);
+  EXPECT_GT(ep.d_grd, 1.8);
+  const auto report = match_report(r, defaults);
+  EXPECT_EQ(report.at("fine_anchors").at("pairs").size(), r.fine.map.size());
+  EXPECT_EQ(report.at("parameters").at("fine_anchors"), defaults.fine_anchors);
 }
 
 // FAUST tr_reg_010 -> 011: every finalist is either the front-back mirror image of the right map
@@ -380,11 +406,13 @@ TEST(Matcher, RealScapePairNeedsTheReodesicRankingToo) {
   const MatchResult r = match(p->source, p->target, MatchOptions{});
   EXPECT_EQ(r.sparse_rankings, 2);
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
-  EXPECT_LT(e.d_grd, 9.0);
+  EXPECT_LT(e.d_grd, 5.0);  // 4.06 (7.3 before the HKS prior and the fine anchors)
   EXPECT_LT(e.unmatched_share, 0.05);
   MatchOptions geodesic;
   geodesic.sparse_ranking = MatchOptions::SparseRanking::Geodesic;
-  geodesic.hks_prior = 0;  // as measured (10.9); session 19's HKS prior brings that map to 9.0 too
+  // As measured (10.9): session 19's HKS prior brings that map to 9.0, and with the fine anchors 9.6.
+  geodesic.hks_prior = 0;
+  geodesic.fine_anchors = 0;
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, geodesic).map, p->truth).d_grd, 10.0);
 }
 

@@ -96,8 +96,11 @@ struct DenseResult {
 // anchor and triplet vertex must have distance rows on its shape. With `only`, just those source
 // vertices are matched (the others stay -1 and count as unmatched); each gets the same target as in
 // the full map, at the cost of its own candidates' backward matches only (and without the local
-// refinement, which only the full map gets).
+// refinement, which only the full map gets). `refinement_anchors`: if given, the local refinement
+// re-places each image against its nearest of these (the fine anchors of the matcher's stage 5g, each
+// with distance rows on its shape) instead of `anchors`, without shortcut masks.
 DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& anchors,
-                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only = {});
+                      const SparseMap& triplet, const DenseOptions& options, std::span<const int> only = {},
+                      const SparseMap& refinement_anchors = {});
 
 }  // namespace reodesic

@@ -223,6 +223,30 @@ struct MatchOptions {
   // 4.18 / 4.24 (its meshes' connectivities differ, and so do their HKS at the truth), lion-cat 3.30 -> 3.52 at 0.2
   // (NOTES.md section 49). 0: off.
   double dense_hks_prior = 0.1;
+  // Stage 5g (not in the paper): fine anchors for the dense map's local refinement. The N samples
+  // are continued by farthest points up to `fine_anchors` points on the source; each new one is placed
+  // against the winner's polished samples (Eq. 10, L1) and then all of them are polished together as
+  // in stage 5f (the same fold guard and HKS prior), for at most `fine_sweeps` sweeps. The local
+  // refinement of the dense map then re-places each image against its `fine_refine_anchors` nearest
+  // fine anchors instead of its 16 nearest samples. The dense error follows the error of the nearest
+  // anchors (NOTES.md sections 22 and 49); pinned by their own near neighbours, 300 points fit the
+  // local shape where 50 spread over the body fit it only on average. SCAPE 4.92 -> 4.13 mean D_grd,
+  // FAUST 1.94 -> 1.73, TOSCA 5.46 -> 4.61 (michael 8.86 -> 6.48), SHREC'19 4.18 -> 3.92, for about
+  // half a second to a second a SCAPE pair (NOTES.md section 50). 0 = off.
+  int fine_anchors = 300;           // SCAPE's five hardest pairs: 150 / 300 / 600 points 5.16 / 5.22 / 5.25 (Jacobi, 5 sweeps)
+  int fine_sweeps = 30;             // 10 / 20 / 30 sweeps: 5.01 / 4.96 / 4.93 on those pairs
+  double fine_radius = 1.0;         // the sweeps' ball, target sampling radii (of the N samples); 2: 5.25 (1: 5.22)
+  // Sigma of the fine polishing's pair weights, in the N samples' sampling radii: nearer points weigh
+  // more. 0.3 / 0.5 / 1: 4.99 / 4.91 / 4.93 on the five pairs.
+  double fine_weight_radii = 0.5;
+  // The even and the odd points move in turn (PolishOptions::alternate_halves): 300 points moved all at
+  // once overshoot together and were still moving after 30 sweeps (140 of them in the last), at 2.4 s
+  // a pair; in turn, 1.3 s, and 4.84 against 4.88 on the five pairs.
+  bool fine_alternate = true;
+  int fine_refine_anchors = 24;     // 8 / 16 / 24 nearest fine anchors: 5.07 / 4.96 / 4.93 on the five pairs
+  // Stage 5g also where the two shapes are not homeomorphic (off): the fine refinement has no shortcut
+  // masks (DenseOptions::shortcut_sign), which stage 5e's dense map needs there.
+  bool fine_under_noise = false;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
@@ -260,7 +284,7 @@ struct MatchOptions {
 // twin (stage 5); `dense`: the winner's polishing and the dense map (4.7), which the paper's "dense"
 // holds together with its selection.
 struct StageTimes {
-  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, dense = 0, total = 0;
+  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, total = 0;
 };
 
 // One candidate of the selection (stage 5): a refined finalist's dense map or its reflected or trusted
@@ -304,6 +328,7 @@ struct MatchResult {
   int folds = 0;                        // fold pairs among them before the fold guard (polish.h)
   int mirror_folds = 0;                 // mirror folds undone (polish.h)
   bool hks_prior_on = false;            // stage 5f ran (MatchOptions::hks_prior)
+  PolishResult fine;                    // stage 5g's fine anchors, polished (empty when it did not run)
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
