@@ -35,8 +35,9 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--fine-radius", o.fine_radius, "with --fine-anchors: their polishing's ball, in target sampling radii")->capture_default_str()->check(CLI::Range(0.1, 10.0));
   app.add_option("--fine-weight-radii", o.fine_weight_radii, "with --fine-anchors: sigma of their polishing's pair weights, in source sampling radii")->capture_default_str()->check(CLI::Range(0.01, 100.0));
   app.add_option("--fine-refine-anchors", o.fine_refine_anchors, "with --fine-anchors: the dense refinement's nearest fine anchors per vertex")->capture_default_str()->check(CLI::Range(3, 1000));
+  app.add_option("--fine-hks-prior", o.fine_hks_prior, "with --fine-anchors: the HKS prior of their polishing, where stage 5f runs (0 = none)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--fine-alternate", o.fine_alternate, "with --fine-anchors: their polishing moves the even and the odd points in turn")->capture_default_str();
-  app.add_option("--fine-under-noise", o.fine_under_noise, "with --fine-anchors: also where the two shapes are not homeomorphic")->capture_default_str();
+  app.add_option("--fine-under-noise", o.fine_under_noise, "with --fine-anchors: also where the two shapes are not homeomorphic (tunnels, glued contacts, holes)")->capture_default_str();
   app.add_option("--hks-sweeps", o.hks_sweeps, "with --hks-prior: most sweeps of that polishing")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_option("--polish-radius", o.polish.local_radius, "polishing: sweeps after the first search this many sampling radii around each image")->capture_default_str()->check(CLI::Range(0.0, 1e9));
   app.add_option("--dense-weight", o.dense.anchor_weight_power, "dense map: weight (sigma / (d + sigma))^p towards near anchors")->capture_default_str()->check(CLI::Range(0.0, 10.0));

@@ -744,7 +744,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       const auto t_fine = Clock::now();
       const std::vector<int> points = farthest_points_beyond_samples(*S, o.fine_anchors);
       PolishOptions p = winner_polishing(o.fine_sweeps);
-      p.hks_weight = r.hks_prior_on ? o.hks_prior : 0.0;
+      p.hks_weight = r.hks_prior_on ? o.fine_hks_prior : 0.0;
       p.local_radius = o.fine_radius;
       p.weight_sigma_radii = o.fine_weight_radii;
       p.alternate_halves = o.fine_alternate;
@@ -907,6 +907,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"fine_under_noise", o.fine_under_noise},
       {"fine_alternate", o.fine_alternate},
       {"fine_refine_anchors", o.fine_refine_anchors},
+      {"fine_hks_prior", o.fine_hks_prior},
       {"dense_hks_prior", o.dense_hks_prior},
       {"shortcuts_under_noise", o.shortcuts_under_noise},
       {"shortcut_cap_radii", o.shortcut_cap_radii},

@@ -231,7 +231,7 @@ struct MatchOptions {
   // fine anchors instead of its 16 nearest samples. The dense error follows the error of the nearest
   // anchors (NOTES.md sections 22 and 49); pinned by their own near neighbours, 300 points fit the
   // local shape where 50 spread over the body fit it only on average. SCAPE 4.92 -> 4.13 mean D_grd,
-  // FAUST 1.94 -> 1.73, TOSCA 5.46 -> 4.61 (michael 8.86 -> 6.48), SHREC'19 4.18 -> 3.92, for about
+  // FAUST 1.94 -> 1.73, TOSCA 5.46 -> 4.62 (michael 8.86 -> 6.48), SHREC'19 4.18 -> 3.92, for about
   // half a second to a second a SCAPE pair (NOTES.md section 50). 0 = off.
   int fine_anchors = 300;           // SCAPE's five hardest pairs: 150 / 300 / 600 points 5.16 / 5.22 / 5.25 (Jacobi, 5 sweeps)
   int fine_sweeps = 30;             // 10 / 20 / 30 sweeps: 5.01 / 4.96 / 4.93 on those pairs
@@ -244,9 +244,16 @@ struct MatchOptions {
   // a pair; in turn, 1.3 s, and 4.84 against 4.88 on the five pairs.
   bool fine_alternate = true;
   int fine_refine_anchors = 24;     // 8 / 16 / 24 nearest fine anchors: 5.07 / 4.96 / 4.93 on the five pairs
-  // Stage 5g also where the two shapes are not homeomorphic (off): the fine refinement has no shortcut
-  // masks (DenseOptions::shortcut_sign), which stage 5e's dense map needs there.
-  bool fine_under_noise = false;
+  // The HKS prior of the fine polishing, where stage 5f ran (0 = none). On SCAPE's five pairs 0 / 0.2 /
+  // 0.4 / 0.6: 5.88 / 5.09 / 4.84 / 4.99 (without the prior the 300 points slide together as the 50 did, section 48);
+  // lion-cat, two animals whose HKS disagree at the truth, 2.73 / 3.06 / 3.77 (NOTES.md section 50).
+  double fine_hks_prior = 0.4;
+  // Stage 5g also where the two shapes are not homeomorphic. There stage 5f does not run, so the fine
+  // points are polished without the HKS prior (one-sided, as stage 5e polishes the samples), and the
+  // fine refinement has no shortcut masks. Measured anyway: SCAPE with 3 tunnels 11.90 -> 11.10 (10 of
+  // 12 pairs gain), TOPKIDS 14.14 -> 13.92 (the right pairs gain: kid07 3.63 -> 2.90, kid08 4.85 ->
+  // 3.93), shortcut 2.44 -> 2.08.
+  bool fine_under_noise = true;
   RigidityOptions rigidity;
   int select_sweeps = 10;           // polishing sweeps per candidate (below max_sweeps: a screening)
   // Reflected twins (chirality.h): each finalist also rebuilt from its triplet alone, every sample on
@@ -281,8 +288,8 @@ struct MatchOptions {
 };
 
 // Seconds per stage (Section 4.10). `selection`: the flip check and the polishing of every finalist and
-// twin (stage 5); `dense`: the winner's polishing and the dense map (4.7), which the paper's "dense"
-// holds together with its selection.
+// twin (stage 5); `fine`: stage 5g's fine anchors; `dense`: the winner's other polishings and the dense
+// map (4.7), which the paper's "dense" holds together with its selection.
 struct StageTimes {
   double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, total = 0;
 };
