@@ -38,6 +38,17 @@ TrueAnchors true_anchors(ShapeData& S, ShapeData& T) {
   return a;
 }
 
+// The figure's rest pose (source) against its bent pose (target), with the true anchors.
+FigureOptions bent_pose() {
+  FigureOptions o;
+  o.pose = 1.0;
+  return o;
+}
+struct BentFigure {
+  ShapeData S{articulated_figure(FigureOptions{}), {}}, T{articulated_figure(bent_pose()), {}};
+  TrueAnchors t = true_anchors(S, T);
+};
+
 // Mean Euclidean distance (in mean edge lengths of T) between each matched image and the vertex itself.
 double mean_error(const ShapeData& T, const std::vector<int>& map) {
   double sum = 0;
@@ -74,10 +85,9 @@ TEST(DenseMap, LocalRefinementKeepsAnExactMapExact) {
 }
 
 TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
-  FigureOptions rest, bent;
-  bent.pose = 1.0;
-  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
-  const TrueAnchors t = true_anchors(S, T);
+  BentFigure f;
+  ShapeData &S = f.S, &T = f.T;
+  const TrueAnchors& t = f.t;
   DenseOptions off, on;
   off.refine_anchors = 0;
   const DenseResult before = dense_map(S, T, t.anchors, t.triplet, off);
@@ -99,10 +109,9 @@ TEST(DenseMap, LocalRefinementMovesImagesLittleAndTowardsTheTruth) {
 // Fine anchors (the matcher's stage 5g): refined against the nearest of 200 true anchors instead of the
 // 50 samples, the bent pose's map comes closer to the truth, and the same vertices are matched.
 TEST(DenseMap, LocalRefinementAgainstFineAnchorsComesCloserToTheTruth) {
-  FigureOptions rest, bent;
-  bent.pose = 1.0;
-  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
-  const TrueAnchors t = true_anchors(S, T);
+  BentFigure f;
+  ShapeData &S = f.S, &T = f.T;
+  const TrueAnchors& t = f.t;
   SparseMap fine;
   std::vector<int> targets;
   for (int v : farthest_points_beyond_samples(S, 200)) {
@@ -156,10 +165,9 @@ TEST(DenseMap, HksPriorMovesImagesTowardsAgreeingHks) {
 // exists, so the first candidate that passed the consistency test still passes (an earlier one may
 // now pass too, and then wins). What they add or change is near the truth (the identity).
 TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
-  FigureOptions rest, bent;
-  bent.pose = 1.0;
-  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
-  const TrueAnchors t = true_anchors(S, T);
+  BentFigure f;
+  ShapeData &S = f.S, &T = f.T;
+  const TrueAnchors& t = f.t;
   DenseOptions strict;
   strict.filter.hks_tolerance = 0.01;
   strict.filter.rho = 0.8;  // with session 19's band of 0.5 no vertex fails the consistency test here
@@ -197,10 +205,9 @@ TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
 // shortened by a quarter plus a sampling radius, so no vertex ignores an anchor and the map is the
 // default's, vertex for vertex.
 TEST(DenseMap, ShortcutMasksChangeNothingWithoutShortenedPairs) {
-  FigureOptions rest, bent;
-  bent.pose = 1.0;
-  ShapeData S(articulated_figure(rest), {}), T(articulated_figure(bent), {});
-  const TrueAnchors t = true_anchors(S, T);
+  BentFigure f;
+  ShapeData &S = f.S, &T = f.T;
+  const TrueAnchors& t = f.t;
   DenseOptions plain, masked;
   masked.shortcut_sign = +1;
   const DenseResult a = dense_map(S, T, t.anchors, t.triplet, plain), b = dense_map(S, T, t.anchors, t.triplet, masked);
