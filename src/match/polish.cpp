@@ -245,7 +245,7 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
   auto point = [&](int i) { return points[static_cast<std::size_t>(i)]; };
   if (options.fold_guard) require_hks(S, T);
   PolishResult out;
-  // g_S between samples.
+  // g_S between the points.
   std::vector<float> gs(static_cast<std::size_t>(N) * N);
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) gs[static_cast<std::size_t>(i) * N + j] = static_cast<float>(S.g(point(i), point(j)));
@@ -376,8 +376,9 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
       const Exclusion* ex = options.fold_guard || !exclusion.forced.empty() ? &exclusion : nullptr;
       const HksPrior prior{f_target.data(), f_source[static_cast<std::size_t>(i)], hks_scale[static_cast<std::size_t>(i)]};
       const HksPrior* pr = hks_prior ? &prior : nullptr;
-      // The first sweep searches the whole target (an image may be far off); later ones the geodesic
-      // ball of `local_radius` around the current image, which is where a converging image moves.
+      // The first sweep (with alternate halves, the first of each half) searches the whole target (an
+      // image may be far off); later ones the geodesic ball of `local_radius` around the current image,
+      // which is where a converging image moves.
       const int v = sweep < (options.alternate_halves ? 2 : 1) ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr)
                                : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex, pr);
       next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
