@@ -489,7 +489,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     auto rank_keeping = [&] {
       return rank_candidates(ranked_candidates, [&](std::size_t i, std::size_t j) {
         return i > j ? keeping[i].apart[j] : keeping[j].apart[i];
-      }, rigidity ? o.rigidity_weight : 0.0, rigidity ? o.rigidity_class_radii : 0.0);
+      }, rigidity ? o.rigidity_weight : 0.0, rigidity ? o.rigidity_class_radii : 0.0, o.class_orientation_weight);
     };
     auto consider = [&](DenseRun run, std::optional<PolishResult> polished, std::size_t k, const char* what) {
       const bool passes = run.orientation >= o.orientation_threshold && polished.has_value();
@@ -550,7 +550,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       const double distortion = o.sided_distortion_under_noise && topology_differs
                                     ? sided_distortion(*S, *T, c.polished.map, chi_s < chi_t ? 1 : -1)
                                     : c.polished.distortion;
-      ranked_candidates.push_back({distortion / T->mean_edge, c.rigidity});
+      ranked_candidates.push_back({distortion / T->mean_edge, c.rigidity, c.run.orientation});
       keeping.push_back(std::move(c));
       ranking = rank_keeping();
     };
@@ -615,7 +615,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
           for (std::size_t i = 0; i < keeping.size(); ++i)
             if (ranking.class_of[i] == static_cast<int>(c)) members.push_back(i);
           detail(fmt::format("rigidity class {}: candidates {}, key {:.3f} edges{}", c, fmt::join(members, " "), ranking.key[c],
-                             ranking.founder[c] == ranking.winner ? " (wins)" : ""));
+                             ranking.class_of[ranking.winner] == static_cast<int>(c) ? fmt::format(" (wins: candidate {})", ranking.winner) : std::string()));
         }
       for (std::size_t i = 0; i < keeping.size(); ++i) {
         SelectionCandidate& sc = r.selection[selection_of_keeping[i]];
@@ -893,6 +893,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"trusted_twins", r.trusted_twins},
       {"rigidity_weight", o.rigidity_weight},
       {"rigidity_class_radii", r.rigidity_class_radii},
+      {"class_orientation_weight", o.class_orientation_weight},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},

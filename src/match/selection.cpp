@@ -18,7 +18,7 @@ double median(std::vector<double> x) {
 
 CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
                         const std::function<double(std::size_t, std::size_t)>& apart, double weight,
-                        double class_radii) {
+                        double class_radii, double orientation_weight) {
   if (candidates.empty()) throw Error("internal: rank_candidates needs a candidate");
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -47,7 +47,12 @@ CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
     // Classes are founded in the order of distortion; a tie in key goes to the founder that came first.
     if (c > 0 && (r.key[c] < r.key[best] || (r.key[c] == r.key[best] && r.founder[c] < r.founder[best]))) best = c;
   }
+  // Within the winning class: distortion plus the orientation term, ties to the earlier candidate.
+  auto score = [&](std::size_t i) { return candidates[i].distortion + orientation_weight * (1 - candidates[i].orientation); };
   r.winner = r.founder[best];
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (r.class_of[i] == static_cast<int>(best) && (score(i) < score(r.winner) || (score(i) == score(r.winner) && i < r.winner)))
+      r.winner = i;
   return r;
 }
 

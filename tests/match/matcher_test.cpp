@@ -362,6 +362,35 @@ TEST(Matcher, RealScapePairGainsByTheFineAnchors) {
   EXPECT_EQ(report.at("parameters").at("fine_anchors"), defaults.fine_anchors);
 }
 
+// SCAPE 003->004 (NOTES.md section 51): the lowest polished distortion of the winning rigidity class
+// (3.28 edges) mirrors the torso and head front to back, 13 of its 50 samples about 20 edges off, and
+// its orientation agreement is 0.57; another member of the class (3.53 edges, 0.73) has the right
+// torso. The orientation term picks it: the same class, D_grd 7.0 -> 4.1.
+TEST(Matcher, RealScapePairKeepsTheTorsoFromFoldingFrontToBack) {
+  const auto p = real_pair("scape", "mesh003", "mesh004", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchOptions defaults;
+  ASSERT_GT(defaults.class_orientation_weight, 0);
+  const MatchResult r = match(p->source, p->target, defaults);
+  MatchOptions off;
+  off.class_orientation_weight = 0;
+  const MatchResult plain = match(p->source, p->target, off);
+  auto winner = [](const MatchResult& m) {
+    for (const SelectionCandidate& c : m.selection)
+      if (c.wins) return c;
+    return SelectionCandidate{};
+  };
+  const SelectionCandidate w = winner(r), wp = winner(plain);
+  ASSERT_EQ(r.selection.size(), plain.selection.size());  // the same candidates; only the choice differs
+  EXPECT_NE(w.what, wp.what);
+  EXPECT_EQ(w.rigidity_class, wp.rigidity_class);
+  EXPECT_GT(w.orientation, wp.orientation + 0.1);
+  EXPECT_GT(w.distortion, wp.distortion);  // the distortion alone prefers the fold
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  EXPECT_LT(e.d_grd, 5.0);
+  EXPECT_GT(ep.d_grd, 6.0);
+}
+
 // FAUST tr_reg_010 -> 011: every finalist is either the front-back mirror image of the right map
 // through the right triplet (orientation agreement 0.14-0.20) or the composition of left-right and
 // front-back flips (0.75-0.83, which passes the flip check). Only the reflected twin of a mirrored

@@ -16,9 +16,9 @@ namespace {
 struct Line {
   std::vector<RankedCandidate> candidates;
   std::vector<double> place;
-  CandidateRanking rank(double weight, double class_radii) const {
+  CandidateRanking rank(double weight, double class_radii, double orientation_weight = 0) const {
     return rank_candidates(candidates, [&](std::size_t i, std::size_t j) { return std::abs(place[i] - place[j]); },
-                           weight, class_radii);
+                           weight, class_radii, orientation_weight);
   }
 };
 
@@ -65,18 +65,34 @@ TEST(Selection, AcrossClassesTheRigidityDecides) {
   EXPECT_EQ(near.rank(20, 2).winner, 0u);
 }
 
+// SCAPE 003->004 (NOTES.md section 51): two members of the right class, one with the torso mirrored
+// front to back (distortion 3.28 edges, orientation agreement 0.57) and one without (3.53, 0.73),
+// against the turned body 8 radii away. The class wins either way; within it the orientation term
+// decides, and it does not change the class keys.
+TEST(Selection, WithinTheWinningClassTheOrientationTermDecides) {
+  const Line line{{{3.28, 0.520, 0.57}, {3.53, 0.518, 0.73}, {3.10, 0.650, 0.80}}, {0.0, 0.4, 8.0}};
+  const CandidateRanking plain = line.rank(20, 2), oriented = line.rank(20, 2, 5);
+  EXPECT_EQ(plain.winner, 0u);
+  EXPECT_EQ(oriented.winner, 1u);
+  EXPECT_EQ(oriented.class_of, plain.class_of);
+  EXPECT_EQ(oriented.key, plain.key);
+  EXPECT_EQ(line.rank(20, 2, 1).winner, 0u) << "0.16 of orientation is worth 0.8 edges at weight 5, 0.16 at 1";
+  // Candidate by candidate (class_radii 0) each is its own class, and the term only breaks no tie.
+  EXPECT_EQ(line.rank(20, 0, 5).winner, line.rank(20, 0).winner);
+}
+
 // On random candidates: every class member lies within class_radii of its founder and has no lower
 // distortion; founders are farther than class_radii from every earlier founder; the winner is the
 // founder with the lowest key, the key is the founder's distortion plus the weight times the class's
 // median rigidity; and shuffling the candidates changes nothing but the indices.
 TEST(Selection, ClassesAndKeysHoldTheirDefinitionAndIgnoreTheOrder) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> d(2, 6), r(0.2, 0.8), x(0, 12);
+  std::uniform_real_distribution<double> d(2, 6), r(0.2, 0.8), x(0, 12), o(0.3, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
     Line line;
     const int n = 3 + trial % 20;
     for (int i = 0; i < n; ++i) {
-      line.candidates.push_back({d(rng), r(rng)});
+      line.candidates.push_back({d(rng), r(rng), o(rng)});
       line.place.push_back(x(rng));
     }
     const double weight = 20, radii = 2;
@@ -100,6 +116,18 @@ TEST(Selection, ClassesAndKeysHoldTheirDefinitionAndIgnoreTheOrder) {
     }
     EXPECT_EQ(k.key[static_cast<std::size_t>(k.class_of[k.winner])], *std::min_element(k.key.begin(), k.key.end()));
     EXPECT_EQ(k.founder[static_cast<std::size_t>(k.class_of[k.winner])], k.winner);
+    // With the orientation term: the same classes and keys, and the winner is the member of the
+    // winning class with the lowest distortion + weight x (1 - orientation).
+    const double ow = 5;
+    const CandidateRanking ko = line.rank(weight, radii, ow);
+    EXPECT_EQ(ko.class_of, k.class_of);
+    EXPECT_EQ(ko.key, k.key);
+    ASSERT_EQ(ko.class_of[ko.winner], k.class_of[k.winner]);
+    auto score = [&](std::size_t i) { return line.candidates[i].distortion + ow * (1 - line.candidates[i].orientation); };
+    for (int i = 0; i < n; ++i)
+      if (k.class_of[static_cast<std::size_t>(i)] == k.class_of[k.winner]) {
+        EXPECT_LE(score(ko.winner), score(static_cast<std::size_t>(i)));
+      }
 
     std::vector<std::size_t> perm(static_cast<std::size_t>(n));
     std::iota(perm.begin(), perm.end(), std::size_t{0});
@@ -110,6 +138,7 @@ TEST(Selection, ClassesAndKeysHoldTheirDefinitionAndIgnoreTheOrder) {
       shuffled.place.push_back(line.place[p]);
     }
     EXPECT_EQ(perm[shuffled.rank(weight, radii).winner], k.winner);
+    EXPECT_EQ(perm[shuffled.rank(weight, radii, ow).winner], ko.winner);
   }
 }
 

@@ -182,6 +182,13 @@ struct MatchOptions {
   // Right candidates of one class lie within 1.2 radii of each other (the shortcut pair against
   // shape44), a swapped extremity 4-10 radii away (NOTES.md section 41).
   double rigidity_class_radii = 2.0;
+  // Within the winning class, the member with the lowest polished distortion plus this weight times
+  // (1 - its dense map's orientation agreement), in target mean edges, wins (selection.h; 0: the
+  // lowest distortion, as before session 22). A member may fold a part between the extremities (SCAPE
+  // 003->004: the torso mirrored front to back, orientation 0.57, against 0.73 for the right torso
+  // 0.25 edges higher). Sample error of the winner by weight over SCAPE 0 / 3 / 5 / 8 / 12: 5.22 / 4.90
+  // / 4.78 / 4.78 / 4.78 edges (NOTES.md section 51).
+  double class_orientation_weight = 5.0;
   // The same where the Euler characteristics or the boundary loops differ. There the polished
   // distortion carries the noise's shortcuts, and the rigidity, which is local, is the better judge
   // between placements of one class: by classes TOPKIDS went 12.62 -> 12.75 (kid04 4.84 -> 6.47),

@@ -17,7 +17,12 @@
 //   exactly each member put the tips (the lowest rigidity instead paired one member's distortion with
 //   another's fit: SCAPE 003->004 turned, 6.5 -> 24.6; the mean let two badly polished members sink
 //   the right class of the embedded demo, 1.2 -> 44.0);
-// - the founder of the class with the lowest key wins.
+// - of the class with the lowest key, the member with the lowest distortion plus `orientation_weight`
+//   times (1 - its orientation agreement) wins (weight 0: the founder). Members of one class send the
+//   extremities to the same places, but some fold a part between them: on SCAPE 003->004 the winner
+//   mirrored the torso and head front to back (13 of 50 samples 20 edges off, orientation agreement
+//   0.57, distortion 3.28 edges), a member with the right torso had 3.53 edges and 0.73 (NOTES.md
+//   section 51).
 // With class_radii 0 every candidate is its own class (distortion + weight x rigidity each); with
 // weight 0 the lowest distortion wins. The matcher uses class_radii 0 under topological noise, where
 // the local rigidity judges placements of one class better than the distortion does
@@ -31,19 +36,20 @@ namespace reodesic {
 struct RankedCandidate {
   double distortion = 0;  // polished distortion, target mean edges
   double rigidity = 0;    // extremity rigidity, target mean edges
+  double orientation = 1; // orientation agreement of its dense map (correspondence.h), 0-1
 };
 
 struct CandidateRanking {
   std::size_t winner = 0;
   std::vector<int> class_of;       // per candidate: its class (classes numbered by founding)
   std::vector<std::size_t> founder;  // per class: its founder
-  std::vector<double> key;           // per class
+  std::vector<double> key;           // per class (the winner comes from the class with the lowest)
 };
 
 // `apart(i, j)`: the farthest extremity's distance between candidates i's and j's images, in sampling
 // radii (asked only for i != j). Ties go to the candidate that comes first. Needs one candidate at least.
 CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
                         const std::function<double(std::size_t, std::size_t)>& apart, double weight,
-                        double class_radii);
+                        double class_radii, double orientation_weight = 0);
 
 }  // namespace reodesic
