@@ -399,13 +399,20 @@ TEST(Matcher, RealScapePairKeepsTheTorsoFromFoldingFrontToBack) {
 TEST(Matcher, RealFaustPairNeedsTheReflectedTwin) {
   const auto p = real_pair("faust", "tr_reg_010", "tr_reg_011", ".ply");
   if (!p) GTEST_SKIP() << "no ../shared/data/faust";
-  const MatchResult r = match(p->source, p->target, {});
+  // Since session 16's finalists, finalist 7's own dense map is right too (orientation 0.97, 0.02
+  // edges above its twin), and with the orientation term within the class (NOTES.md section 51) it
+  // wins: D_grd 0.94 against the twin's 0.92. The twin is tested at weight 0.
+  const EvalResult by_default = evaluate_map(p->target, match(p->source, p->target, {}).map, p->truth);
+  EXPECT_LT(by_default.d_grd, 2.0);
+  MatchOptions o;
+  o.class_orientation_weight = 0;
+  const MatchResult r = match(p->source, p->target, o);
   const EvalResult e = evaluate_map(p->target, r.map, p->truth);
   EXPECT_TRUE(r.twin);
   EXPECT_GT(r.orientation, 0.9);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_LT(e.d_grd, 2.0);
-  MatchOptions unrefined;
+  MatchOptions unrefined = o;
   unrefined.dense.refine_anchors = 0;
   const EvalResult before = evaluate_map(p->target, match(p->source, p->target, unrefined).map, p->truth);
   EXPECT_LT(e.d_grd, before.d_grd - 0.2);  // the same map, more precise
