@@ -877,6 +877,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                          : o.sparse_ranking == MatchOptions::SparseRanking::Reodesic ? "reodesics"
                                                                                     : "geodesics"},
       {"extremity_rule", extremity_rule_name(r.extremity_rule)},
+      {"extremity_persistence", o.shape.extremity_persistence},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
       {"rho", o.sparse.filter.rho},

@@ -165,7 +165,8 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     const Eigen::VectorXd first_agd = average_geodesic_distance(samples);
     const int M = options.num_extremities;
     const bool snap = options.extremity_rule == ExtremityRule::FarthestSnapped;
-    const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius);
+    const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius,
+                                                       !snap && options.extremity_persistence);
     if (!snap) {
       sampling.first = maxima;  // AgdMaxima: the largest M
     } else {

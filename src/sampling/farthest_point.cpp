@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,7 +76,44 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
   return table;
 }
 
-std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius) {
+Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& agd) {
+  const int n = graph.num_vertices();
+  std::vector<int> order;
+  order.reserve(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v)
+    if (std::isfinite(agd[v])) order.push_back(v);
+  // Descending AGD, ties to the lower index: the same strict order as agd_extremities' "beats".
+  std::sort(order.begin(), order.end(), [&](int u, int v) { return agd[u] > agd[v] || (agd[u] == agd[v] && u < v); });
+  std::vector<int> rank(static_cast<std::size_t>(n), -1), parent(static_cast<std::size_t>(n), -1);
+  for (std::size_t i = 0; i < order.size(); ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+  // Union-find; a root's own vertex is its component's maximum (components merge into the elder).
+  auto find = [&](int v) {
+    while (parent[static_cast<std::size_t>(v)] != v) {
+      parent[static_cast<std::size_t>(v)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(v)])];
+      v = parent[static_cast<std::size_t>(v)];
+    }
+    return v;
+  };
+  Eigen::VectorXd persistence = Eigen::VectorXd::Zero(n);
+  for (int v : order) {
+    parent[static_cast<std::size_t>(v)] = v;
+    for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
+      const int u = graph.neighbors[static_cast<std::size_t>(e)];
+      if (parent[static_cast<std::size_t>(u)] < 0) continue;  // not swept yet
+      int a = find(u), b = find(v);
+      if (a == b) continue;
+      if (rank[static_cast<std::size_t>(a)] > rank[static_cast<std::size_t>(b)]) std::swap(a, b);  // a: the elder
+      persistence[b] = agd[b] - agd[v];  // b's component ends here (0 when b is v itself: no maximum)
+      parent[static_cast<std::size_t>(b)] = a;
+    }
+  }
+  for (int v : order)
+    if (find(v) == v) persistence[v] = std::numeric_limits<double>::infinity();
+  return persistence;
+}
+
+std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
+                                 bool by_persistence) {
   const int n = graph.num_vertices();
   // "u beats v": a larger AGD, or the same AGD at a lower index (a strict total order: one maximum per plateau).
   auto beats = [&](int u, int v) { return std::isfinite(agd[u]) && (agd[u] > agd[v] || (agd[u] == agd[v] && u < v)); };
@@ -94,6 +132,10 @@ std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& 
     if (peak) maxima.emplace_back(-agd[v], v);
   }
   std::sort(maxima.begin(), maxima.end());  // descending AGD, ties to the lower index
+  if (by_persistence) {
+    const Eigen::VectorXd persistence = agd_persistence(graph, agd);
+    std::stable_sort(maxima.begin(), maxima.end(), [&](const auto& a, const auto& b) { return persistence[a.second] > persistence[b.second]; });
+  }
   std::vector<int> out;
   for (std::size_t i = 0; i < maxima.size() && static_cast<int>(out.size()) < count; ++i) out.push_back(maxima[i].second);
   return out;

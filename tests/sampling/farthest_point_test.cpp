@@ -173,6 +173,52 @@ TEST(FarthestPointSampling, StartsFromTheGivenFirstSamples) {
   EXPECT_EQ(t.dist(1, corner), 0.0);
 }
 
+// A path graph 0 - 1 - ... - (n-1) with unit edges, built by hand.
+EdgeGraph path_graph(int n) {
+  EdgeGraph g;
+  g.offsets.push_back(0);
+  for (int v = 0; v < n; ++v) {
+    if (v > 0) g.neighbors.push_back(v - 1);
+    if (v + 1 < n) g.neighbors.push_back(v + 1);
+    g.offsets.push_back(static_cast<int>(g.neighbors.size()));
+  }
+  g.lengths.assign(g.neighbors.size(), 1.0);
+  return g;
+}
+
+TEST(AgdPersistence, EachMaximumLastsUntilItsRegionMeetsAHigherOne) {
+  // Peaks 3 (at 1), 5 (at 3) and 4 (at 5): sweeping down from 5, the peak 4 meets 5's region at
+  // vertex 4 (value 2), the peak 3 meets it at vertex 2 (value 1); the highest lasts for ever.
+  const EdgeGraph g = path_graph(7);
+  Eigen::VectorXd f(7);
+  f << 0, 3, 1, 5, 2, 4, 0;
+  const Eigen::VectorXd p = agd_persistence(g, f);
+  EXPECT_TRUE(std::isinf(p[3]));
+  EXPECT_DOUBLE_EQ(p[5], 4 - 2);
+  EXPECT_DOUBLE_EQ(p[1], 3 - 1);
+  for (int v : {0, 2, 4, 6}) EXPECT_EQ(p[v], 0) << v;
+  // Two components: each has its own highest vertex, which lasts for ever.
+  EdgeGraph two = path_graph(7);
+  two.neighbors = {1, 0, 2, 1, 4, 3, 5, 4, 6, 5};  // the edge 2 - 3 removed
+  two.offsets = {0, 1, 3, 4, 5, 7, 9, 10};
+  two.lengths.assign(two.neighbors.size(), 1.0);
+  const Eigen::VectorXd q = agd_persistence(two, f);
+  EXPECT_TRUE(std::isinf(q[1]));
+  EXPECT_TRUE(std::isinf(q[3]));
+  EXPECT_DOUBLE_EQ(q[5], 2);
+}
+
+TEST(AgdExtremities, ByPersistenceABumpOnALimbGivesWayToATip) {
+  // A high bump (5.8, at 3) next to the highest peak (6, at 1) and a lower tip (5, at 5) at the end of
+  // its own limb: the largest two are the peak and the bump, the most persistent the peak and the tip.
+  const EdgeGraph g = path_graph(7);
+  Eigen::VectorXd f(7);
+  f << 0, 6, 5.5, 5.8, 1, 5, 0;
+  EXPECT_EQ(agd_extremities(g, f, 2, 0.5), (std::vector<int>{1, 3}));
+  EXPECT_EQ(agd_extremities(g, f, 2, 0.5, /*by_persistence=*/true), (std::vector<int>{1, 5}));
+  EXPECT_EQ(agd_extremities(g, f, 5, 0.5, true), (std::vector<int>{1, 5, 3}));
+}
+
 TEST(AgdExtremities, OneMaximumAtEachEndOfAStrip) {
   // On a 41 x 5 strip AGD peaks at the corners; within a radius wider than the strip the two corners of
   // an end are one peak, so however many extremities are asked for there are exactly two, one per end.

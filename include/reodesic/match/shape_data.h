@@ -32,6 +32,10 @@ struct ShapeOptions {
   ExtremityRule extremity_rule = ExtremityRule::Farthest;
   int num_extremities = 5;      // how many AGD maxima lead the samples (the matcher sets M plus spares)
   double extremity_radius = 1.0;  // a maximum beats every vertex within this many sampling radii
+  // AgdMaxima: the most persistent maxima (agd_persistence), not the largest. Off: TOPKIDS 13.92 ->
+  // 14.65 (kid14's five extremities right, 29.6 -> 59.5 all the same; kid15 53.9 -> 34.9), SCAPE with
+  // 3 tunnels 11.10 -> 12.95, shortcut 2.08 -> 2.09 (NOTES.md section 52).
+  bool extremity_persistence = false;
   double snap_radius = 1.0;       // FarthestSnapped: how far (sampling radii) an extremity may move
 };
 

@@ -29,7 +29,17 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
 // paper's rule (its first M farthest-point samples): a tunnel or a glued contact shortens the distances
 // to a limb, and farthest-point sampling then skips its tip for a point on the torso, while the tip
 // stays a local maximum of AGD (NOTES.md section 23).
-std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius);
+// by_persistence: ranked by their persistence (agd_persistence) instead, ties by AGD.
+std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
+                                 bool by_persistence = false);
+
+// The 0-dimensional persistence of each vertex in the superlevel sets of AGD (Edelsbrunner et al.
+// 2002): sweeping the vertices from the largest AGD down, a local maximum (in the one-ring) starts a
+// component, and when two components meet at vertex v the one with the lower maximum ends there; its
+// maximum's persistence is AGD(max) - AGD(v). A limb's tip lasts until its limb meets the torso; a
+// bump on a limb ends at once. The maximum of each connected component gets infinity, every other
+// vertex 0.
+Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& agd);
 
 // AGD per vertex estimated from the samples: mean of g(s, v) over the table's rows (unreachable rows
 // ignored; kUnreachable if none reach v).
