@@ -3,13 +3,15 @@
 # scape with 3 tunnels and topkids. Per-pair CSVs, error-fraction curves (CSV + SVG) and the printed
 # tables go to OUT (default build/results). Takes two hours or more on 2 cores, mostly the ablations.
 #   bench/run_all.sh [OUT] [sets...]
+# With sets named, only those run; "tunnels" names SCAPE with 3 tunnels and "ablation" the three
+# ablations (both run when no set is named).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out=${1:-build/results}
 shift || true
 data=../shared/data
 sets=("$@")
-[ ${#sets[@]} -gt 0 ] || sets=(scape tosca faust topkids shrec19 shortcut faust-remeshed tosca-remeshed kids topkids-highres lion-cat)
+[ ${#sets[@]} -gt 0 ] || sets=(scape tosca faust topkids shrec19 shortcut faust-remeshed tosca-remeshed kids topkids-highres lion-cat tunnels ablation)
 mkdir -p "$out"
 # Left-right symmetries of the sets whose targets share vertex ids (derived from the data, kept in OUT):
 # they add the flipped pairs (the paper's "% flips") and the mean with flips accepted.
@@ -19,7 +21,7 @@ build/reodesic symmetry "$data/topkids/meshes/kid00.off" -o "$out/topkids.sym"
 # SHREC'19's targets have their own connectivity: each one's own symmetry.
 symmetry_of() { [ -f "$out/$1.sym" ] && echo "--symmetry $out/$1.sym" || { [ "$1" = shrec19 ] && echo "--symmetry each"; } || true; }
 for s in "${sets[@]}"; do
-  [ "$s" = ablation ] && continue
+  [ "$s" = ablation ] || [ "$s" = tunnels ] && continue
   echo "== $s"
   # shellcheck disable=SC2046
   build/reodesic bench "$data/$s" --out "$out/$s.csv" --curves "$out/$s-curve" $(symmetry_of "$s") | tee "$out/$s.txt"
@@ -32,8 +34,11 @@ case " ${sets[*]} " in *" tosca "*)
 esac
 # Site rules loosened so that every SCAPE source gets three tunnels (the defaults give 6 of 12).
 scapet="tunnels=3,seed=1,gap=40,ratio=2.5"
-echo "== scape with tunnels ($scapet)"
-build/reodesic bench "$data/scape" --perturb "$scapet" --symmetry "$out/scape.sym" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
+case " ${sets[*]} " in *" tunnels "*)
+  echo "== scape with tunnels ($scapet)"
+  build/reodesic bench "$data/scape" --perturb "$scapet" --symmetry "$out/scape.sym" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
+esac
+case " ${sets[*]} " in *" ablation "*) ;; *) exit 0 ;; esac
 for s in scape topkids; do
   echo "== ablation $s"
   build/reodesic bench "$data/$s" --ablation --symmetry "$out/$s.sym" --out "$out/ablation-$s.csv" --curves "$out/ablation-$s-curve" | tee "$out/ablation-$s.txt"
