@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -23,11 +24,16 @@ int run(const std::string& args, const fs::path& log) {
 }
 
 // CSV rows by pair name (the first column).
-std::map<std::string, std::vector<std::string>> read_rows(const fs::path& csv) {
+// The CSV's rows by pair; with `header`, its column names too.
+std::map<std::string, std::vector<std::string>> read_rows(const fs::path& csv, std::vector<std::string>* header = nullptr) {
   std::map<std::string, std::vector<std::string>> rows;
   std::ifstream in(csv);
   std::string line;
-  std::getline(in, line);  // header
+  std::getline(in, line);
+  if (header) {
+    std::istringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) header->push_back(c);
+  }
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
     std::istringstream s(line);
@@ -89,10 +95,16 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   const fs::path set = dir / "set", log = dir / "log.txt", csv = dir / "sym.csv";
   ASSERT_EQ(run("demo --resolution 1 --write '" + set.string() + "'", log), 0);
   ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --symmetry each --out '" + csv.string() + "'", log), 0);
-  const auto rows = read_rows(csv);
+  std::vector<std::string> header;
+  const auto rows = read_rows(csv, &header);
   const auto& row = rows.at("figure_pose0 -> figure_pose1");
-  constexpr std::size_t kD = 3, kMirror = 22, kFlipped = 23;  // d_grd, d_grd_mirrored, flipped
-  ASSERT_GT(row.size(), kFlipped);
+  auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t kD = column("d_grd"), kMirror = column("d_grd_mirrored"), kFlipped = column("flipped");
+  ASSERT_EQ(header.size(), row.size());
+  ASSERT_LT(kFlipped, row.size());
+  ASSERT_LT(kMirror, row.size());
   EXPECT_LT(std::stod(row[kD]), 2.0);
   EXPECT_GT(std::stod(row[kMirror]), 10 * std::stod(row[kD]));
   EXPECT_EQ(row[kFlipped], "0");
