@@ -168,7 +168,7 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius,
                                                        !snap && options.extremity_persistence);
     if (!snap) {
-      sampling.first = maxima;  // AgdMaxima: the largest M
+      sampling.first = maxima;  // AgdMaxima: the largest M (or the most persistent)
     } else {
       // FarthestSnapped: the paper's extremities, each moved to the nearest AGD maximum within
       // snap_radius. Which limbs they are stays the farthest-point rule's; where on the limb's tip

@@ -23,6 +23,12 @@ int argmax_finite(const std::vector<double>& key, Ok ok) {
   return best;
 }
 
+// AGD's strict total order on vertices: "u beats v" when its AGD is larger, or the same at a lower
+// index (one maximum per plateau). Unreachable vertices beat none.
+bool agd_beats(const Eigen::VectorXd& agd, int u, int v) {
+  return std::isfinite(agd[u]) && (agd[u] > agd[v] || (agd[u] == agd[v] && u < v));
+}
+
 }  // namespace
 
 GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOptions& options) {
@@ -82,10 +88,8 @@ Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& a
   order.reserve(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v)
     if (std::isfinite(agd[v])) order.push_back(v);
-  // Descending AGD, ties to the lower index: the same strict order as agd_extremities' "beats".
-  std::sort(order.begin(), order.end(), [&](int u, int v) { return agd[u] > agd[v] || (agd[u] == agd[v] && u < v); });
-  std::vector<int> rank(static_cast<std::size_t>(n), -1), parent(static_cast<std::size_t>(n), -1);
-  for (std::size_t i = 0; i < order.size(); ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int u, int v) { return agd_beats(agd, u, v); });  // swept from the top
+  std::vector<int> parent(static_cast<std::size_t>(n), -1);
   // Union-find; a root's own vertex is its component's maximum (components merge into the elder).
   auto find = [&](int v) {
     while (parent[static_cast<std::size_t>(v)] != v) {
@@ -102,7 +106,7 @@ Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& a
       if (parent[static_cast<std::size_t>(u)] < 0) continue;  // not swept yet
       int a = find(u), b = find(v);
       if (a == b) continue;
-      if (rank[static_cast<std::size_t>(a)] > rank[static_cast<std::size_t>(b)]) std::swap(a, b);  // a: the elder
+      if (agd_beats(agd, b, a)) std::swap(a, b);  // a: the elder (the higher maximum)
       persistence[b] = agd[b] - agd[v];  // b's component ends here (0 when b is v itself: no maximum)
       parent[static_cast<std::size_t>(b)] = a;
     }
@@ -115,8 +119,7 @@ Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& a
 std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
                                  bool by_persistence) {
   const int n = graph.num_vertices();
-  // "u beats v": a larger AGD, or the same AGD at a lower index (a strict total order: one maximum per plateau).
-  auto beats = [&](int u, int v) { return std::isfinite(agd[u]) && (agd[u] > agd[v] || (agd[u] == agd[v] && u < v)); };
+  auto beats = [&](int u, int v) { return agd_beats(agd, u, v); };
   std::vector<std::pair<double, int>> maxima;
   for (int v = 0; v < n; ++v) {
     if (!std::isfinite(agd[v])) continue;

@@ -23,8 +23,7 @@ int run(const std::string& args, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// CSV rows by pair name (the first column).
-// The CSV's rows by pair; with `header`, its column names too.
+// CSV rows by pair name (the first column); with `header`, the column names too.
 std::map<std::string, std::vector<std::string>> read_rows(const fs::path& csv, std::vector<std::string>* header = nullptr) {
   std::map<std::string, std::vector<std::string>> rows;
   std::ifstream in(csv);
