@@ -878,6 +878,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                                                                                     : "geodesics"},
       {"extremity_rule", extremity_rule_name(r.extremity_rule)},
       {"extremity_persistence", o.shape.extremity_persistence},
+      {"extremity_tip_radius", o.shape.extremity_tip_radius},
       {"U", o.sparse.path_vertices},
       {"heat_times", r.heat_times},
       {"rho", o.sparse.filter.rho},

@@ -166,7 +166,8 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     const int M = options.num_extremities;
     const bool snap = options.extremity_rule == ExtremityRule::FarthestSnapped;
     const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius,
-                                                       !snap && options.extremity_persistence);
+                                                       !snap && options.extremity_persistence,
+                                                       snap ? 0.0 : options.extremity_tip_radius * radius);
     if (!snap) {
       sampling.first = maxima;  // AgdMaxima: the largest M (or the most persistent)
     } else {

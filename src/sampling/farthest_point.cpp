@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -116,32 +117,108 @@ Eigen::VectorXd agd_persistence(const EdgeGraph& graph, const Eigen::VectorXd& a
   return persistence;
 }
 
-std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
-                                 bool by_persistence) {
-  const int n = graph.num_vertices();
-  auto beats = [&](int u, int v) { return agd_beats(agd, u, v); };
-  std::vector<std::pair<double, int>> maxima;
-  for (int v = 0; v < n; ++v) {
-    if (!std::isfinite(agd[v])) continue;
-    bool peak = true;  // the one-ring first: it rules out nearly every vertex before any ball is grown
-    for (int e = graph.offsets[static_cast<std::size_t>(v)]; peak && e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e)
-      peak = !beats(graph.neighbors[static_cast<std::size_t>(e)], v);
-    if (!peak) continue;
-    for (int u : geodesic_ball(graph, v, radius))
-      if (beats(u, v)) {
-        peak = false;
-        break;
+BallFronts ball_fronts(const EdgeGraph& graph, int center, double radius, int min_size) {
+  const std::vector<int> ball = geodesic_ball(graph, center, radius);
+  const auto n = static_cast<std::size_t>(graph.num_vertices());
+  // Per vertex: -2 in the ball, -1 outside and not reached yet, else the part of the outside it is in.
+  std::vector<int> part(n, -1);
+  for (int v : ball) part[static_cast<std::size_t>(v)] = -2;
+  std::vector<int> front;
+  std::vector<char> on_front(n, 0);
+  for (int v : ball)
+    for (int e = graph.offsets[static_cast<std::size_t>(v)]; e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e)
+      if (const int w = graph.neighbors[static_cast<std::size_t>(e)]; part[static_cast<std::size_t>(w)] == -1 && !on_front[static_cast<std::size_t>(w)]) {
+        on_front[static_cast<std::size_t>(w)] = 1;
+        front.push_back(w);
       }
-    if (peak) maxima.emplace_back(-agd[v], v);
+  // Flood fill from `start` through the vertices `step` admits, labelling them `label`; returns how many.
+  std::vector<int> stack;
+  auto fill = [&](int start, auto&& step, auto&& visit) {
+    int size = 0;
+    stack.assign(1, start);
+    visit(start);
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      ++size;
+      for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e)
+        if (const int w = graph.neighbors[static_cast<std::size_t>(e)]; step(w)) {
+          visit(w);
+          stack.push_back(w);
+        }
+    }
+    return size;
+  };
+  // The parts of the outside (only those the fronts touch are filled).
+  int parts = 0;
+  for (int start : front)
+    if (part[static_cast<std::size_t>(start)] == -1) {
+      const int label = parts++;
+      fill(start, [&](int w) { return part[static_cast<std::size_t>(w)] == -1; }, [&](int w) { part[static_cast<std::size_t>(w)] = label; });
+    }
+  // The fronts: components of the front vertices along edges between them.
+  BallFronts out;
+  std::vector<char> seen(n, 0), part_has_front(static_cast<std::size_t>(parts), 0);
+  for (int start : front) {
+    if (seen[static_cast<std::size_t>(start)]) continue;
+    const int size = fill(start, [&](int w) { return on_front[static_cast<std::size_t>(w)] && !seen[static_cast<std::size_t>(w)]; },
+                          [&](int w) { seen[static_cast<std::size_t>(w)] = 1; });
+    if (size < min_size) continue;
+    ++out.fronts;
+    if (!part_has_front[static_cast<std::size_t>(part[static_cast<std::size_t>(start)])]) {
+      part_has_front[static_cast<std::size_t>(part[static_cast<std::size_t>(start)])] = 1;
+      ++out.outside_parts;
+    }
   }
-  std::sort(maxima.begin(), maxima.end());  // descending AGD, ties to the lower index
-  if (by_persistence) {
-    const Eigen::VectorXd persistence = agd_persistence(graph, agd);
-    std::stable_sort(maxima.begin(), maxima.end(), [&](const auto& a, const auto& b) { return persistence[a.second] > persistence[b.second]; });
-  }
-  std::vector<int> out;
-  for (std::size_t i = 0; i < maxima.size() && static_cast<int>(out.size()) < count; ++i) out.push_back(maxima[i].second);
   return out;
+}
+
+std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
+                                 bool by_persistence, double tip_radius) {
+  const int n = graph.num_vertices();
+  // Vertices of a tube passed over (tip_radius): they neither are maxima nor beat any vertex, so a
+  // tip that the tube's middle outranked within `radius` (a hand next to a tunnel's mouth) can be a
+  // maximum again.
+  std::vector<char> tube(static_cast<std::size_t>(n), 0);
+  auto beats = [&](int u, int v) { return !tube[static_cast<std::size_t>(u)] && agd_beats(agd, u, v); };
+  std::optional<Eigen::VectorXd> persistence;
+  if (by_persistence) persistence = agd_persistence(graph, agd);
+  // A tube's middle passed over, the next vertices along it are maxima in turn: each round passes over
+  // a ball of tip_radius more, up to this many rounds (then the remaining ones are only skipped).
+  constexpr int kTubeRounds = 32;
+  for (int round = 0;; ++round) {
+    std::vector<std::pair<double, int>> maxima;
+    for (int v = 0; v < n; ++v) {
+      if (!std::isfinite(agd[v]) || tube[static_cast<std::size_t>(v)]) continue;
+      bool peak = true;  // the one-ring first: it rules out nearly every vertex before any ball is grown
+      for (int e = graph.offsets[static_cast<std::size_t>(v)]; peak && e < graph.offsets[static_cast<std::size_t>(v) + 1]; ++e)
+        peak = !beats(graph.neighbors[static_cast<std::size_t>(e)], v);
+      if (!peak) continue;
+      for (int u : geodesic_ball(graph, v, radius))
+        if (beats(u, v)) {
+          peak = false;
+          break;
+        }
+      if (peak) maxima.emplace_back(-agd[v], v);
+    }
+    std::sort(maxima.begin(), maxima.end());  // descending AGD, ties to the lower index
+    if (persistence)
+      std::stable_sort(maxima.begin(), maxima.end(), [&](const auto& a, const auto& b) { return (*persistence)[a.second] > (*persistence)[b.second]; });
+    std::vector<int> out;
+    bool passed_over = false;
+    for (std::size_t i = 0; i < maxima.size() && static_cast<int>(out.size()) < count; ++i) {
+      const int v = maxima[i].second;
+      if (tip_radius > 0 && ball_fronts(graph, v, tip_radius).handles() > 0) {
+        if (round < kTubeRounds) {
+          for (int u : geodesic_ball(graph, v, tip_radius)) tube[static_cast<std::size_t>(u)] = 1;
+          passed_over = true;
+        }
+        continue;
+      }
+      out.push_back(v);
+    }
+    if (!passed_over) return out;
+  }
 }
 
 Eigen::VectorXd average_geodesic_distance(const GeodesicTable& table) {

@@ -879,15 +879,6 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   EXPECT_NE(o.rigidity_class_radii, o.rigidity_class_radii_under_noise);
 }
 
-// The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,
-// another mesh). By farthest point two of the noisy shape's five extremities land on the legs'
-// shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
-// default, since the Euler characteristics differ) it is right: 3.65 with 24 % unmatched, 3.76 with
-// 9.8 % without the filter (the default; NOTES.md sections 23 and 25); 6.0 with 11 % since the
-// extremity rigidity chose another right candidate (NOTES.md section 40). Its extremities lie within
-// 1.2 sampling radii of the better one's: ranked by rigidity classes (selection.h), as on pairs of one
-// topology, the better one wins (3.54 with 10 %), but under noise the classes are off by default
-// (NOTES.md section 41).
 // SCAPE mesh001 with three tunnels (the bench's `--perturb tunnels=3,seed=1,gap=40,ratio=2.5`)
 // against mesh002. The right candidate wins, but its samples, polished against every other's
 // distances, follow the tunnels' shortcuts: all 50 end about 9 edges off (D_grd 10.9), and polished
@@ -913,6 +904,43 @@ TEST(Matcher, RealTunnelledScapePairNeedsTheShortcutStages) {
   EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 8.0);
 }
 
+// SCAPE mesh004 with three tunnels (the bench's `--perturb tunnels=3,seed=3,gap=40,ratio=2.5`)
+// against mesh005. Two of the tunnels are long tubes, and the middle of each is a local maximum of
+// AGD: plainly two of the noisy shape's five extremities lie on tubes (vertices appended by the
+// perturbation), every brute-force map is wrong and so is the map (75.7). With maxima that have a
+// handle through their ball of 0.75 sampling radii passed over (the default), the extremities are
+// on the body and the map is right (7.1; NOTES.md section 55).
+TEST(Matcher, RealTunnelledScapeSourceNeedsTheTubesPassedOver) {
+  auto p = real_pair("scape", "mesh004", "mesh005", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=3,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const int original = p->source.num_vertices();
+  auto on_tubes = [&](const MatchResult& r) {
+    int n = 0;
+    for (const VertexMatch& m : r.brute.front().map) n += m.source >= original;
+    return n;
+  };
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
+  EXPECT_EQ(on_tubes(r), 0);
+  EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 10.0);
+  MatchOptions plain;
+  plain.shape.extremity_tip_radius = 0;
+  const MatchResult f = match(noisy.mesh, p->target, plain);
+  EXPECT_EQ(on_tubes(f), 2);
+  EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 40.0);
+}
+
+// The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,
+// another mesh). By farthest point two of the noisy shape's five extremities land on the legs'
+// shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
+// default, since the Euler characteristics differ) it is right: 3.65 with 24 % unmatched, 3.76 with
+// 9.8 % without the filter (the default; NOTES.md sections 23 and 25); 6.0 with 11 % since the
+// extremity rigidity chose another right candidate (NOTES.md section 40). Its extremities lie within
+// 1.2 sampling radii of the better one's: ranked by rigidity classes (selection.h), as on pairs of one
+// topology, the better one wins (3.54 with 10 %), but under noise the classes are off by default
+// (NOTES.md section 41).
 TEST(Matcher, RealShortcutPairNeedsAgdExtremities) {
   const auto p = real_pair("shortcut", "human_with_shortcut", "shape44", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/shortcut";

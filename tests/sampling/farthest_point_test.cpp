@@ -275,5 +275,125 @@ TEST(AgdExtremities, SurviveATunnelThatFarthestPointSamplingDoesNot) {
   EXPECT_LE(agreeing(fps_noisy), 3);
 }
 
+// An open tube: `around` vertices on each of `rings` unit-spaced rings of circumference `around`
+// (so that an edge is about one unit either way), with its faces.
+Mesh open_tube(int around, int rings) {
+  Mesh m;
+  m.V.resize(static_cast<Eigen::Index>(around) * rings, 3);
+  const double r = around / (2 * M_PI);
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < around; ++i)
+      m.V.row(j * around + i) << r * std::cos(2 * M_PI * i / around), r * std::sin(2 * M_PI * i / around), 1.0 * j;
+  std::vector<Eigen::Vector3i> f;
+  for (int j = 0; j + 1 < rings; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * around + i, b = j * around + (i + 1) % around, c = a + around, d = b + around;
+      f.push_back({a, b, d});
+      f.push_back({a, d, c});
+    }
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.F.row(static_cast<Eigen::Index>(k)) = f[k];
+  return m;
+}
+
+// A torus of `around` unit-spaced vertices round its tube and `along` round its axis (edges about a
+// unit either way).
+Mesh torus(int along, int around) {
+  Mesh m;
+  m.V.resize(static_cast<Eigen::Index>(along) * around, 3);
+  const double R = along / (2 * M_PI), r = around / (2 * M_PI);
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * M_PI * j / along, b = 2 * M_PI * i / around;
+      m.V.row(j * around + i) << (R + r * std::cos(b)) * std::cos(a), (R + r * std::cos(b)) * std::sin(a), r * std::sin(b);
+    }
+  std::vector<Eigen::Vector3i> f;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * around + i, b = j * around + (i + 1) % around, c = ((j + 1) % along) * around + i,
+                d = ((j + 1) % along) * around + (i + 1) % around;
+      f.push_back({a, b, d});
+      f.push_back({a, d, c});
+    }
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.F.row(static_cast<Eigen::Index>(k)) = f[k];
+  return m;
+}
+
+TEST(BallFronts, AHandleThroughTheBallIsTwoFrontsInOnePartOfTheOutside) {
+  // An open tube 12 around and 41 long: a ball in its middle wider than half the circumference wraps
+  // round it, with a front towards each end, and cuts the tube in two (a limb's middle: no handle); a
+  // narrower one is a disc on the wall; one at an open end has a single front; one over the whole
+  // tube none.
+  const EdgeGraph tube = build_edge_graph(open_tube(12, 41));
+  const int middle = 20 * 12, end = 0;
+  auto expect = [](BallFronts b, int fronts, int parts) {
+    EXPECT_EQ(b.fronts, fronts);
+    EXPECT_EQ(b.outside_parts, parts);
+  };
+  expect(ball_fronts(tube, middle, 2.0), 1, 1);
+  expect(ball_fronts(tube, middle, 9.0), 2, 2);
+  EXPECT_EQ(ball_fronts(tube, middle, 9.0).handles(), 0);
+  expect(ball_fronts(tube, end, 9.0), 1, 1);
+  expect(ball_fronts(tube, middle, 100.0), 0, 0);
+  // The same tube closed into a torus: its two fronts meet again round the ring, a handle.
+  const EdgeGraph ring = build_edge_graph(torus(60, 12));
+  expect(ball_fronts(ring, 0, 9.0), 2, 1);
+  EXPECT_EQ(ball_fronts(ring, 0, 9.0).handles(), 1);
+  EXPECT_EQ(ball_fronts(ring, 0, 2.0).handles(), 0);
+  // A flat grid with a hole (the faces round its centre vertex removed): a ball round the hole is
+  // still a disc as far as its fronts go, one.
+  Mesh holed = grid(20, 20);
+  const int centre = 10 * 21 + 10;
+  std::vector<Eigen::Vector3i> kept;
+  for (Eigen::Index k = 0; k < holed.F.rows(); ++k)
+    if ((holed.F.row(k).array() != centre).all()) kept.push_back(holed.F.row(k));
+  holed.F.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t k = 0; k < kept.size(); ++k) holed.F.row(static_cast<Eigen::Index>(k)) = kept[k];
+  expect(ball_fronts(build_edge_graph(holed), centre + 1, 5.0), 1, 1);
+  // A front of fewer than min_size vertices does not count (each ring-shaped front here has 12-24).
+  expect(ball_fronts(ring, 0, 9.0, 3 * 12), 0, 0);
+}
+
+TEST(AgdExtremities, PassOverTheMiddleOfATunnelsTube) {
+  // The figure in its rest pose with the tube from the left hand to the left hip, which is long there
+  // (the hand hangs far from the hip): the middle of the tube is as far from everything as a tip, and
+  // plain AGD maxima take it (a vertex appended for the tube) in place of the left hand. Passing over
+  // maxima with a handle through their ball of half a sampling radius, the five are the clean
+  // figure's.
+  FigureOptions f;
+  f.pose = 0.0;
+  const Mesh clean = normalize_unit_area(articulated_figure(f)).mesh;
+  f.tunnel = true;
+  const Mesh noisy = normalize_unit_area(articulated_figure(f)).mesh;
+  const EdgeGraph gc = build_edge_graph(clean), gn = build_edge_graph(noisy);
+  const GeodesicTable tc = farthest_point_sampling(gc), tn = farthest_point_sampling(gn);
+  const double rc = sampling_radius(tc), rn = sampling_radius(tn);
+  const std::vector<int> ec = agd_extremities(gc, average_geodesic_distance(tc), 5, rc);
+  const Eigen::VectorXd agd_n = average_geodesic_distance(tn);
+  const std::vector<int> plain = agd_extremities(gn, agd_n, 5, rn);
+  const std::vector<int> tips = agd_extremities(gn, agd_n, 5, rn, false, 0.5 * rn);
+  ASSERT_EQ(ec.size(), 5u);
+  ASSERT_EQ(plain.size(), 5u);
+  ASSERT_EQ(tips.size(), 5u);
+  auto on_tube = [&](int v) { return v >= clean.num_vertices(); };
+  EXPECT_EQ(std::count_if(plain.begin(), plain.end(), on_tube), 1);
+  EXPECT_EQ(std::count_if(tips.begin(), tips.end(), on_tube), 0);
+  for (int v : tips) EXPECT_EQ(ball_fronts(gn, v, 0.5 * rn).handles(), 0) << v;
+  for (int v : plain) {
+    if (on_tube(v)) {
+      EXPECT_GE(ball_fronts(gn, v, 0.5 * rn).handles(), 1) << v;
+    }
+  }
+  // Each of the five lies within a sampling radius of a clean extremity (the ids are shared).
+  std::vector<std::vector<double>> from_clean;
+  for (int v : ec) from_clean.push_back(dijkstra(gc, v));
+  for (int v : tips) {
+    double best = kUnreachable;
+    for (const auto& row : from_clean) best = std::min(best, row[static_cast<std::size_t>(v)]);
+    EXPECT_LT(best, rc) << v;
+  }
+}
+
 }  // namespace
 }  // namespace reodesic

@@ -36,6 +36,16 @@ struct ShapeOptions {
   // 14.65 (kid14's five extremities right, 29.6 -> 59.5 all the same; kid15 53.9 -> 34.9), SCAPE with
   // 3 tunnels 11.10 -> 12.95, shortcut 2.08 -> 2.09 (NOTES.md section 52).
   bool extremity_persistence = false;
+  // AgdMaxima: a maximum with a handle through its geodesic ball of this many sampling radii (two
+  // fronts that meet again outside it: ball_fronts) is no tip but the middle of a tunnel's tube, and
+  // is passed over (agd_extremities); 0: every maximum counts. Not in the paper. SCAPE with 3 tunnels
+  // (seed 3) 004->005: two of the noisy shape's five maxima lay on tubes, 75.7 -> 7.1. Mean D_grd at
+  // 0 / 0.5 / 0.75, SCAPE with 3 tunnels seed 1 11.10 / 13.60 / 17.99 (two more flips), seed 2 16.32 /
+  // 16.32 / 9.96, seed 3 23.64 / 15.00 / 11.15, pairs under 10 edges over the three 19 / 17 / 24 of
+  // 35; TOPKIDS (no maximum there has a handle through its ball), the shortcut set, SHREC'19, TOSCA
+  // and the demo the same at 0.75. Counting fronts alone (without the handle) also passed over the
+  // kids' fingertips (a ball across the base of the fingers): TOPKIDS 13.92 -> 24.41 (NOTES.md 55).
+  double extremity_tip_radius = 0.75;
   double snap_radius = 1.0;       // FarthestSnapped: how far (sampling radii) an extremity may move
 };
 

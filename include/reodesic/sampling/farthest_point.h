@@ -30,8 +30,26 @@ GeodesicTable farthest_point_sampling(const EdgeGraph& graph, const SamplingOpti
 // to a limb, and farthest-point sampling then skips its tip for a point on the torso, while the tip
 // stays a local maximum of AGD (NOTES.md section 23).
 // by_persistence: ranked by their persistence (agd_persistence) instead, ties by AGD.
+// tip_radius > 0: a maximum with a handle through its geodesic ball of that radius (ball_fronts) is
+// no tip and is passed over: the middle of a tunnel's tube (a bridge between two parts) is a local
+// maximum of AGD, as far from everything as a tip is, but its ball is a piece of tube whose two ends
+// meet again outside it.
 std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& agd, int count, double radius,
-                                 bool by_persistence = false);
+                                 bool by_persistence = false, double tip_radius = 0.0);
+
+// The fronts of the geodesic ball of `radius` around `center`: the connected components (in the edge
+// graph) of the vertices outside the ball with a neighbour inside it, counting only those of at least
+// `min_size` vertices; and how many connected parts of the outside of the ball they lie in. A ball
+// that is a disc (round a tip, or anywhere a disc fits, also round a hole of the mesh) has one front;
+// a ball across a limb (a bump on an arm, the base of the fingers) one front for each part it cuts
+// off; a ball across a tube whose ends meet again outside it (a tunnel, a handle) two fronts in one
+// part: fronts - outside_parts counts the handles through the ball. One over the whole component: none.
+struct BallFronts {
+  int fronts = 0;
+  int outside_parts = 0;
+  int handles() const { return fronts - outside_parts; }
+};
+BallFronts ball_fronts(const EdgeGraph& graph, int center, double radius, int min_size = 3);
 
 // The 0-dimensional persistence of each vertex in the superlevel sets of AGD (Edelsbrunner et al.
 // 2002): sweeping the vertices from the largest AGD down, a local maximum (in the one-ring) starts a
