@@ -33,10 +33,15 @@ case " ${sets[*]} " in *" tosca "*)
   build/reodesic bench "$data/tosca" --pair-options 'cat|centaur|dog|horse|wolf=-M 7' --out "$out/tosca-paper.csv" --curves "$out/tosca-paper-curve" | tee "$out/tosca-paper.txt"
 esac
 # Site rules loosened so that every SCAPE source gets three tunnels (the defaults give 6 of 12).
+# Three draws: one says little (11.1, 16.3, 23.6 at session 23's default; NOTES.md section 55).
 scapet="tunnels=3,seed=1,gap=40,ratio=2.5"
 case " ${sets[*]} " in *" tunnels "*)
-  echo "== scape with tunnels ($scapet)"
-  build/reodesic bench "$data/scape" --perturb "$scapet" --symmetry "$out/scape.sym" --out "$out/scape-tunnels.csv" --curves "$out/scape-tunnels-curve" | tee "$out/scape-tunnels.txt"
+  for seed in 1 2 3; do
+    spec="tunnels=3,seed=$seed,gap=40,ratio=2.5"
+    name=scape-tunnels; [ "$seed" = 1 ] || name="scape-tunnels-seed$seed"
+    echo "== scape with tunnels ($spec)"
+    build/reodesic bench "$data/scape" --perturb "$spec" --symmetry "$out/scape.sym" --out "$out/$name.csv" --curves "$out/$name-curve" | tee "$out/$name.txt"
+  done
 esac
 case " ${sets[*]} " in *" ablation "*) ;; *) exit 0 ;; esac
 for s in scape topkids; do
