@@ -238,41 +238,60 @@ TEST(AgdExtremities, OneMaximumAtEachEndOfAStrip) {
   EXPECT_TRUE(agd_extremities(g, agd, 0, 6.0).empty());
 }
 
-TEST(AgdExtremities, SurviveATunnelThatFarthestPointSamplingDoesNot) {
-  // The figure's second pose with and without a tube from the left hand to the left hip (vertex ids
-  // shared). Without it both rules give the two hands, the two feet and the head. With it the tube
-  // shortens every path to the left hand, farthest-point sampling puts two of its five samples
-  // on the torso, and AGD maxima keep four of the five extremities (all but the left hand, whose tip
-  // is no longer a maximum: the tube makes it nearer to everything than the elbow).
-  FigureOptions f;
-  f.pose = 1.0;
-  const Mesh clean = normalize_unit_area(articulated_figure(f)).mesh;
-  f.tunnel = true;
-  const Mesh noisy = normalize_unit_area(articulated_figure(f)).mesh;
-  const EdgeGraph gc = build_edge_graph(clean), gn = build_edge_graph(noisy);
-  const GeodesicTable tc = farthest_point_sampling(gc), tn = farthest_point_sampling(gn);
-  const double radius = sampling_radius(tc);
-  const std::vector<int> ec = agd_extremities(gc, average_geodesic_distance(tc), 5, radius);
-  const std::vector<int> en = agd_extremities(gn, average_geodesic_distance(tn), 5, sampling_radius(tn));
-  ASSERT_EQ(ec.size(), 5u);
-  ASSERT_EQ(en.size(), 5u);
-  // How many of `found` lie within a sampling radius (on the clean figure) of a clean extremity.
-  std::vector<std::vector<double>> from_clean;
-  for (int v : ec) from_clean.push_back(dijkstra(gc, v));
-  auto agreeing = [&](const std::vector<int>& found) {
+// The figure in one pose with and without the tube from the left hand to the left hip (vertex ids
+// shared: the tube's are appended), their graphs, samples and sampling radii, and the clean figure's
+// five AGD extremities.
+struct FigureWithTunnel {
+  explicit FigureWithTunnel(double pose) {
+    FigureOptions f;
+    f.pose = pose;
+    clean = normalize_unit_area(articulated_figure(f)).mesh;
+    f.tunnel = true;
+    noisy = normalize_unit_area(articulated_figure(f)).mesh;
+    gc = build_edge_graph(clean);
+    gn = build_edge_graph(noisy);
+    tc = farthest_point_sampling(gc);
+    tn = farthest_point_sampling(gn);
+    rc = sampling_radius(tc);
+    rn = sampling_radius(tn);
+    extremities = agd_extremities(gc, average_geodesic_distance(tc), 5, rc);
+    for (int v : extremities) from_clean.push_back(dijkstra(gc, v));
+  }
+  // How many of `found` lie within a sampling radius (on the clean figure) of a clean extremity; a
+  // vertex of the tube is on no clean figure.
+  int agreeing(const std::vector<int>& found) const {
     int n = 0;
     for (int v : found) {
+      if (v >= clean.num_vertices()) continue;
       double best = kUnreachable;
       for (const auto& row : from_clean) best = std::min(best, row[static_cast<std::size_t>(v)]);
-      n += best < radius;
+      n += best < rc;
     }
     return n;
-  };
-  const std::vector<int> fps_clean(tc.sources.begin(), tc.sources.begin() + 5);
-  const std::vector<int> fps_noisy(tn.sources.begin(), tn.sources.begin() + 5);
-  EXPECT_EQ(agreeing(fps_clean), 5);
-  EXPECT_EQ(agreeing(en), 4);
-  EXPECT_LE(agreeing(fps_noisy), 3);
+  }
+  Mesh clean, noisy;
+  EdgeGraph gc, gn;
+  GeodesicTable tc, tn;
+  double rc = 0, rn = 0;
+  std::vector<int> extremities;
+  std::vector<std::vector<double>> from_clean;
+};
+
+TEST(AgdExtremities, SurviveATunnelThatFarthestPointSamplingDoesNot) {
+  // The figure's second pose with and without a tube from the left hand to the left hip. Without it
+  // both rules give the two hands, the two feet and the head. With it the tube shortens every path to
+  // the left hand, farthest-point sampling puts two of its five samples on the torso, and AGD maxima
+  // keep four of the five extremities (all but the left hand, whose tip is no longer a maximum: the
+  // tube makes it nearer to everything than the elbow).
+  const FigureWithTunnel fig(1.0);
+  const std::vector<int> en = agd_extremities(fig.gn, average_geodesic_distance(fig.tn), 5, fig.rn);
+  ASSERT_EQ(fig.extremities.size(), 5u);
+  ASSERT_EQ(en.size(), 5u);
+  const std::vector<int> fps_clean(fig.tc.sources.begin(), fig.tc.sources.begin() + 5);
+  const std::vector<int> fps_noisy(fig.tn.sources.begin(), fig.tn.sources.begin() + 5);
+  EXPECT_EQ(fig.agreeing(fps_clean), 5);
+  EXPECT_EQ(fig.agreeing(en), 4);
+  EXPECT_LE(fig.agreeing(fps_noisy), 3);
 }
 
 // An open tube: `around` vertices on each of `rings` unit-spaced rings of circumference `around`
@@ -361,38 +380,25 @@ TEST(AgdExtremities, PassOverTheMiddleOfATunnelsTube) {
   // plain AGD maxima take it (a vertex appended for the tube) in place of the left hand. Passing over
   // maxima with a handle through their ball of half a sampling radius, the five are the clean
   // figure's.
-  FigureOptions f;
-  f.pose = 0.0;
-  const Mesh clean = normalize_unit_area(articulated_figure(f)).mesh;
-  f.tunnel = true;
-  const Mesh noisy = normalize_unit_area(articulated_figure(f)).mesh;
-  const EdgeGraph gc = build_edge_graph(clean), gn = build_edge_graph(noisy);
-  const GeodesicTable tc = farthest_point_sampling(gc), tn = farthest_point_sampling(gn);
-  const double rc = sampling_radius(tc), rn = sampling_radius(tn);
-  const std::vector<int> ec = agd_extremities(gc, average_geodesic_distance(tc), 5, rc);
-  const Eigen::VectorXd agd_n = average_geodesic_distance(tn);
-  const std::vector<int> plain = agd_extremities(gn, agd_n, 5, rn);
-  const std::vector<int> tips = agd_extremities(gn, agd_n, 5, rn, false, 0.5 * rn);
-  ASSERT_EQ(ec.size(), 5u);
+  const FigureWithTunnel fig(0.0);
+  const Eigen::VectorXd agd = average_geodesic_distance(fig.tn);
+  const double tip_radius = 0.5 * fig.rn;
+  const std::vector<int> plain = agd_extremities(fig.gn, agd, 5, fig.rn);
+  const std::vector<int> tips = agd_extremities(fig.gn, agd, 5, fig.rn, false, tip_radius);
+  ASSERT_EQ(fig.extremities.size(), 5u);
   ASSERT_EQ(plain.size(), 5u);
   ASSERT_EQ(tips.size(), 5u);
-  auto on_tube = [&](int v) { return v >= clean.num_vertices(); };
+  auto on_tube = [&](int v) { return v >= fig.clean.num_vertices(); };
   EXPECT_EQ(std::count_if(plain.begin(), plain.end(), on_tube), 1);
   EXPECT_EQ(std::count_if(tips.begin(), tips.end(), on_tube), 0);
-  for (int v : tips) EXPECT_EQ(ball_fronts(gn, v, 0.5 * rn).handles(), 0) << v;
+  for (int v : tips) EXPECT_EQ(ball_fronts(fig.gn, v, tip_radius).handles(), 0) << v;
   for (int v : plain) {
     if (on_tube(v)) {
-      EXPECT_GE(ball_fronts(gn, v, 0.5 * rn).handles(), 1) << v;
+      EXPECT_GE(ball_fronts(fig.gn, v, tip_radius).handles(), 1) << v;
     }
   }
-  // Each of the five lies within a sampling radius of a clean extremity (the ids are shared).
-  std::vector<std::vector<double>> from_clean;
-  for (int v : ec) from_clean.push_back(dijkstra(gc, v));
-  for (int v : tips) {
-    double best = kUnreachable;
-    for (const auto& row : from_clean) best = std::min(best, row[static_cast<std::size_t>(v)]);
-    EXPECT_LT(best, rc) << v;
-  }
+  EXPECT_EQ(fig.agreeing(tips), 5);
+  EXPECT_EQ(fig.agreeing(plain), 4);
 }
 
 }  // namespace
