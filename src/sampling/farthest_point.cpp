@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -131,7 +132,7 @@ BallFronts ball_fronts(const EdgeGraph& graph, int center, double radius, int mi
         on_front[static_cast<std::size_t>(w)] = 1;
         front.push_back(w);
       }
-  // Flood fill from `start` through the vertices `step` admits, labelling them `label`; returns how many.
+  // Flood fill from `start` through the vertices `step` admits, calling `visit` on each; returns how many.
   std::vector<int> stack;
   auto fill = [&](int start, auto&& step, auto&& visit) {
     int size = 0;
@@ -186,6 +187,14 @@ std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& 
   // A tube's middle passed over, the next vertices along it are maxima in turn: each round passes over
   // a ball of tip_radius more, up to this many rounds (then the remaining ones are only skipped).
   constexpr int kTubeRounds = 32;
+  // Whether a maximum has a handle through its ball does not depend on the tubes passed over: each
+  // maximum is asked once, however many rounds it survives.
+  std::map<int, bool> on_tube;
+  auto tube_middle = [&](int v) {
+    auto [it, fresh] = on_tube.try_emplace(v, false);
+    if (fresh) it->second = ball_fronts(graph, v, tip_radius).handles() > 0;
+    return it->second;
+  };
   for (int round = 0;; ++round) {
     std::vector<std::pair<double, int>> maxima;
     for (int v = 0; v < n; ++v) {
@@ -208,7 +217,7 @@ std::vector<int> agd_extremities(const EdgeGraph& graph, const Eigen::VectorXd& 
     bool passed_over = false;
     for (std::size_t i = 0; i < maxima.size() && static_cast<int>(out.size()) < count; ++i) {
       const int v = maxima[i].second;
-      if (tip_radius > 0 && ball_fronts(graph, v, tip_radius).handles() > 0) {
+      if (tip_radius > 0 && tube_middle(v)) {
         if (round < kTubeRounds) {
           for (int u : geodesic_ball(graph, v, tip_radius)) tube[static_cast<std::size_t>(u)] = 1;
           passed_over = true;
