@@ -13,6 +13,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "reodesic/core/errors.h"
 
@@ -122,10 +125,58 @@ struct HksPrior {
   float scale = 0;
 };
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define REODESIC_AVX2_BLOCKS 1
+// best_vertex's blocks of eight vertices with AVX2 (only where the CPU has it: `has_avx2`), from
+// vertex 0 while eight fit; returns the first vertex it did not try. The same per-lane arithmetic as
+// the SSE2 blocks (AVX2 alone, without FMA, so no multiply and add are fused into one rounding), the
+// same stop per block and lanes taken in vertex order: the scalar loop's argmin, bit for bit. Twice
+// the lanes of SSE2 for the polishing's inner loop: a SCAPE pair asks for about a billion of SSE2's
+// four-lane terms (38 of a block's 49 on average: near the optimum few lanes stop early).
+template <class Take>
+__attribute__((target("avx2"))) int avx2_blocks(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
+                                                const std::vector<float>* weight, const float* within, float radius,
+                                                const HksPrior* prior, const float& best_cost, Take&& take) {
+  const std::size_t K = want.size();
+  const __m256 sign = _mm256_set1_ps(-0.0f), inf = _mm256_set1_ps(std::numeric_limits<float>::infinity()),
+               far = _mm256_set1_ps(kFar), limit = _mm256_set1_ps(radius);
+  int v = 0;
+  for (; v + 8 <= VT; v += 8) {
+    __m256 cost = _mm256_setzero_ps();
+    if (prior)
+      cost = _mm256_mul_ps(_mm256_set1_ps(prior->scale),
+                           _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_set1_ps(prior->f_s), _mm256_loadu_ps(prior->f + v))));
+    if (within) {
+      const __m256 inside = _mm256_cmp_ps(_mm256_loadu_ps(within + v), limit, _CMP_LE_OQ);
+      if (_mm256_movemask_ps(inside) == 0) continue;
+      cost = _mm256_or_ps(_mm256_and_ps(inside, cost), _mm256_andnot_ps(inside, inf));
+    }
+    const __m256 bound = _mm256_set1_ps(best_cost);
+    for (std::size_t k = 0; k < K && _mm256_movemask_ps(_mm256_cmp_ps(cost, bound, _CMP_LT_OQ)) != 0; ++k) {
+      const __m256 t = _mm256_loadu_ps(rows[k] + v);
+      const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_set1_ps(want[k]), t));
+      const __m256 unreachable = _mm256_cmp_ps(t, inf, _CMP_EQ_OQ);
+      __m256 g = _mm256_or_ps(_mm256_and_ps(unreachable, far), _mm256_andnot_ps(unreachable, d));
+      if (weight) g = _mm256_mul_ps(_mm256_set1_ps((*weight)[k]), g);
+      cost = _mm256_add_ps(cost, g);
+    }
+    alignas(32) float lane[8];
+    _mm256_store_ps(lane, cost);
+    for (int l = 0; l < 8; ++l) take(v + l, lane[l]);
+  }
+  return v;
+}
+
+bool has_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#endif
+
 // argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
 // with early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
 // `exclusion`: vertices it excludes are never chosen. The polishing's inner loop (a fifth of a SCAPE
-// pair's time): with SSE2, four consecutive vertices at once, whose rows are four consecutive floats.
+// pair's time): with AVX2 eight consecutive vertices at once (avx2_blocks), the rest with SSE2 four, whose rows are four consecutive floats.
 // Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
 // and addss), a block stops once every lane has reached the best cost before it, and its lanes are
 // then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
@@ -142,10 +193,13 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
     }
   };
   int v = 0;
+#if defined(REODESIC_AVX2_BLOCKS)
+  if (has_avx2()) v = avx2_blocks(VT, want, rows, weight, within, radius, prior, best_cost, take);
+#endif
 #if defined(__SSE2__)
   const __m128 sign = _mm_set1_ps(-0.0f), inf = _mm_set1_ps(std::numeric_limits<float>::infinity()),
                far = _mm_set1_ps(kFar), limit = _mm_set1_ps(radius);
-  for (; v + 4 <= VT; v += 4) {
+  for (; v + 4 <= VT; v += 4) {  // after the AVX2 blocks, at most one
     // Lanes outside the ball start at infinity: they neither keep the block going nor win.
     __m128 cost = _mm_setzero_ps();
     if (prior) cost = _mm_mul_ps(_mm_set1_ps(prior->scale), _mm_andnot_ps(sign, _mm_sub_ps(_mm_set1_ps(prior->f_s), _mm_loadu_ps(prior->f + v))));
