@@ -255,7 +255,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   std::vector<std::size_t> usable;
   for (std::size_t j = 0; j < results.size(); ++j)
     if (results[j].map.size() >= 3) usable.push_back(j);
-  if (usable.empty()) throw InvalidInputError("no sparse map found: the shapes share no compatible samples");
+  if (usable.empty()) {
+    const std::string pair = o.source_name.empty() || o.target_name.empty() ? std::string("the shapes")
+                                                                            : o.source_name + " -> " + o.target_name;
+    throw InvalidInputError(fmt::format("{}: no sparse map found: no triplet of the {} brute-force maps keeps three samples "
+                                        "through the HKS and ratio filters (Section 4.8); the shapes are too far from isometric",
+                                        pair, initial.size()));
+  }
   auto ranked = [&](bool geodesic) {
     std::vector<std::size_t> order = usable;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {

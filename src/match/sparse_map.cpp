@@ -7,6 +7,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "reodesic/core/errors.h"
 #include "reodesic/spectral/spectrum.h"
@@ -88,7 +91,7 @@ class PathVectors {
       throw Error("internal: heat vectors need the sample paths built after ShapeData::set_heat_times");
     const int T = heat ? static_cast<int>(shape.heat_times.size()) : 1;
     D_ = 5 * T;
-    stride_ = (D_ + 3) / 4 * 4;  // zero-padded to whole SSE registers (linf() below)
+    stride_ = (D_ + 7) / 8 * 8;  // zero-padded to whole AVX registers (linf() below)
     data_.assign(static_cast<std::size_t>(N_) * N_ * U_ * stride_, 0.0f);
     for (int i = 0; i < N_; ++i)
       for (int l = 0; l < N_; ++l) {
@@ -123,11 +126,30 @@ class PathVectors {
   std::vector<float> data_;
 };
 
-// ||a - b||_inf over `stride` floats (a multiple of 4; the padding is zero in both, so it adds nothing).
-// The maximum is exact whatever the order, so the SSE form returns the scalar loop's value bit for bit
-// and the sparse maps do not depend on it. It is the sparse stage's inner loop: about 40 % of a TOPKIDS
-// pair's time, where the ratio filter is off and far more target paths are compared.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define REODESIC_AVX2_LINF 1
+__attribute__((target("avx2"))) float linf_avx2(const float* a, const float* b, int stride) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  __m256 m = _mm256_setzero_ps();
+  for (int d = 0; d < stride; d += 8)
+    m = _mm256_max_ps(_mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(a + d), _mm256_loadu_ps(b + d))), m);
+  __m128 h = _mm_max_ps(_mm256_castps256_ps128(m), _mm256_extractf128_ps(m, 1));
+  h = _mm_max_ps(h, _mm_shuffle_ps(h, h, _MM_SHUFFLE(2, 3, 0, 1)));
+  h = _mm_max_ps(h, _mm_shuffle_ps(h, h, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm_cvtss_f32(h);
+}
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#endif
+
+// ||a - b||_inf over `stride` floats (a multiple of 8; the padding is zero in both, so it adds nothing).
+// The maximum is exact whatever the order, so the SSE and AVX2 forms return the scalar loop's value
+// bit for bit and the sparse maps do not depend on which runs. It is the sparse stage's inner loop:
+// about 40 % of a TOPKIDS pair's time, where the ratio filter is off and far more target paths are
+// compared (kid01 -> kid00: 356 million calls, 5.4 of a path's 10 vertices before the early exit).
 inline float linf(const float* a, const float* b, int stride) {
+#if defined(REODESIC_AVX2_LINF)
+  if (kHasAvx2) return linf_avx2(a, b, stride);
+#endif
 #if defined(__SSE2__)
   const __m128 sign = _mm_set1_ps(-0.0f);
   __m128 m = _mm_setzero_ps();

@@ -282,6 +282,28 @@ TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
   }
 }
 
+// Shapes too far from isometric for any sparse map (a sphere against itself with a large fin on one
+// edge: the fin's HKS and distances match nothing) are a clear error naming the pair, not a crash or
+// a map from nothing.
+TEST(Matcher, NamesThePairWhenNoSparseMapSurvivesTheFilters) {
+  const Mesh sphere = icosphere(3);
+  Mesh fin = sphere;
+  const auto n = fin.V.rows();
+  fin.V.conservativeResize(n + 1, 3);
+  fin.V.row(n) << 0, 0, 3;
+  fin.F.conservativeResize(fin.F.rows() + 1, 3);
+  fin.F.row(fin.F.rows() - 1) << sphere.F(0, 0), sphere.F(0, 1), static_cast<int>(n);
+  MatchOptions named;
+  named.source_name = "fin.off";
+  named.target_name = "sphere.off";
+  try {
+    match(fin, sphere, named);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("fin.off -> sphere.off: no sparse map found", 0), 0u) << e.what();
+  }
+}
+
 // A mesh whose vertices all coincide has no face left once they are joined: said so, named.
 TEST(Matcher, RejectsAShapeThatCollapsesWhenWelded) {
   Mesh point;
