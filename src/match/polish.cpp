@@ -400,7 +400,7 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
   std::vector<int> best_image = image;
   std::vector<double> best_residual = residual;
   double best = current;
-  std::vector<int> two_ago;  // the images two sweeps back
+  std::vector<std::vector<int>> inputs;  // the images each sweep started from
   for (int sweep = 0; options.enabled && sweep < options.max_sweeps; ++sweep) {
     // Jacobi: every image moves against the others' positions of the previous sweep (deterministic
     // under any thread count).
@@ -444,11 +444,18 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
     const int moved_before = out.moved_last;
     out.moved_last = moved;
     if (moved == 0 && (!options.alternate_halves || (sweep > 0 && moved_before == 0))) break;
-    // Jacobi sweeps often end in a two-cycle (two groups of images trading places). The sweeps are
-    // deterministic, so once a configuration repeats the one of two sweeps ago, both have been scored
-    // and nothing new can come: stop (the same result, fewer Dijkstra rows).
-    if (next == two_ago) break;
-    two_ago = std::move(image);
+    // Jacobi sweeps often end in a cycle: two groups of images trading places every sweep, or with
+    // alternate halves a period of four sweeps (SCAPE 003->004's 300 fine anchors from sweep 14 of
+    // 30 on). A local sweep's moves depend only on the images it starts from and, with alternate
+    // halves, on which half moves, so once the next sweep would start where an earlier local sweep of
+    // the same half did, every configuration of the cycle has been scored and nothing new can come:
+    // stop (the same result, fewer sweeps and Dijkstra rows). Also, as before, where it would start
+    // from the images of two sweeps ago.
+    inputs.push_back(image);
+    const int first_local = options.alternate_halves ? 2 : 1, period = options.alternate_halves ? 2 : 1;
+    bool repeats = sweep >= 1 && next == inputs[static_cast<std::size_t>(sweep - 1)];
+    for (int t = sweep + 1 - period; !repeats && t >= first_local; t -= period) repeats = next == inputs[static_cast<std::size_t>(t)];
+    if (repeats) break;
     image = std::move(next);
     cache.require(image);
     current = distortion_of(image, residual);
