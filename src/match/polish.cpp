@@ -180,12 +180,22 @@ bool has_avx2() {
 // Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
 // and addss), a block stops once every lane has reached the best cost before it, and its lanes are
 // then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
+// `hint`: a vertex that may be chosen (the image's current place), whose cost bounds the argmin's from
+// the first block on: best_cost starts just above it (the least float greater), so every vertex that
+// can still win or tie is taken as before and the argmin is the same, but the blocks before the
+// optimum stop as early as those after it.
 int best_vertex(int VT, const std::vector<float>& want, const std::vector<const float*>& rows,
                 const std::vector<float>* weight = nullptr, const float* within = nullptr, float radius = 0,
-                const Exclusion* exclusion = nullptr, const HksPrior* prior = nullptr) {
+                const Exclusion* exclusion = nullptr, const HksPrior* prior = nullptr, int hint = -1) {
   int best = -1;
   float best_cost = std::numeric_limits<float>::infinity();
   const std::size_t K = want.size();
+  if (hint >= 0 && hint < VT && !(within && !(within[hint] <= radius)) && !(exclusion && exclusion->excludes(hint))) {
+    // The lanes' sum, term by term in the same order (no early exit).
+    float cost = prior ? prior->scale * std::abs(prior->f_s - prior->f[hint]) : 0.0f;
+    for (std::size_t k = 0; k < K; ++k) cost += (weight ? (*weight)[k] : 1.0f) * gap(want[k], rows[k][hint]);
+    if (std::isfinite(cost)) best_cost = std::nextafter(cost, std::numeric_limits<float>::infinity());
+  }
   auto take = [&](int v, float cost) {
     if (cost < best_cost && !(exclusion && exclusion->excludes(v))) {
       best_cost = cost;
@@ -433,8 +443,9 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
       // The first sweep (with alternate halves, the first of each half) searches the whole target (an
       // image may be far off); later ones the geodesic ball of `local_radius` around the current image,
       // which is where a converging image moves.
-      const int v = sweep < (options.alternate_halves ? 2 : 1) ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr)
-                               : best_vertex(VT, want, rows, &weight, cache.row(image[static_cast<std::size_t>(i)]), local_radius, ex, pr);
+      const int here = image[static_cast<std::size_t>(i)];
+      const int v = sweep < (options.alternate_halves ? 2 : 1) ? best_vertex(VT, want, rows, &weight, nullptr, 0, ex, pr, here)
+                               : best_vertex(VT, want, rows, &weight, cache.row(here), local_radius, ex, pr, here);
       next[static_cast<std::size_t>(i)] = v < 0 ? image[static_cast<std::size_t>(i)] : v;
     });
     int moved = 0;
