@@ -327,8 +327,12 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
     for (const auto& r : rows_f) rows.push_back(r.data());
     tbb::parallel_for(0, N, [&](int i) {
       std::vector<float> want;
-      for (const VertexMatch& m : start) want.push_back(static_cast<float>(S.g(m.source, point(i))));
-      image[static_cast<std::size_t>(i)] = std::max(0, best_vertex(VT, want, rows));
+      int hint = -1;  // the start map's own image of the point, if it has one, bounds the search
+      for (const VertexMatch& m : start) {
+        want.push_back(static_cast<float>(S.g(m.source, point(i))));
+        if (m.source == point(i) && hint < 0) hint = m.target;
+      }
+      image[static_cast<std::size_t>(i)] = std::max(0, best_vertex(VT, want, rows, nullptr, nullptr, 0, nullptr, nullptr, hint));
     });
   }
 
