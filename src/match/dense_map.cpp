@@ -155,8 +155,15 @@ class AnchorSpaceIndex {
       for (int v = 0; v < V_; ++v)
         coords_[static_cast<std::size_t>(v) * K_ + k] = static_cast<float>(std::isfinite(g[v]) ? g[v] : 1e6);
     }
-    tree_ = std::make_unique<Tree>(K_, *this, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-    tree_->buildIndex();
+    // With all kIndexAnchors dimensions (nearly always) the tree's dimension is a compile-time
+    // constant: the same tree and the same neighbours, with the distance loops unrolled.
+    if (K_ == kIndexAnchors) {
+      full_ = std::make_unique<FullTree>(K_, *this, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+      full_->buildIndex();
+    } else {
+      tree_ = std::make_unique<Tree>(K_, *this, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+      tree_->buildIndex();
+    }
   }
   // nanoflann's dataset interface
   std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(V_); }
@@ -170,17 +177,20 @@ class AnchorSpaceIndex {
   void nearest(const float* query, int k, std::vector<int>& out) const {
     std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
     std::vector<float> dist(static_cast<std::size_t>(k));
-    const std::size_t n = tree_->knnSearch(query, static_cast<std::size_t>(k), idx.data(), dist.data());
+    const std::size_t n = full_ ? full_->knnSearch(query, static_cast<std::size_t>(k), idx.data(), dist.data())
+                                : tree_->knnSearch(query, static_cast<std::size_t>(k), idx.data(), dist.data());
     out.assign(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(n));
     std::sort(out.begin(), out.end());
   }
 
  private:
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, AnchorSpaceIndex>, AnchorSpaceIndex, -1>;
+  using FullTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, AnchorSpaceIndex>, AnchorSpaceIndex, kIndexAnchors>;
   int V_ = 0, K_ = 0;
   std::vector<int> dims_;
   std::vector<float> coords_;
   std::unique_ptr<Tree> tree_;
+  std::unique_ptr<FullTree> full_;
 };
 
 // DenseOptions::shortcut_sign: the anchor pairs the noise shortened (judged by the anchors' own
