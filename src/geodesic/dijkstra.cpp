@@ -120,6 +120,17 @@ bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   thread_local std::vector<char> settled;
   if (buckets.size() < ring) buckets.resize(ring);
   settled.assign(static_cast<std::size_t>(n), 0);
+  // On the breadth-first renumbering where the graph has one (EdgeGraph::bfs), into a buffer that is
+  // scattered back to `dist` at the end.
+  const EdgeGraph::Renumbered& bfs = graph.bfs;
+  const bool renumbered = bfs.order.size() == static_cast<std::size_t>(n) && bfs.offsets.size() == static_cast<std::size_t>(n) + 1;
+  thread_local std::vector<double> local;
+  double* const out = dist;
+  if (renumbered) {
+    local.resize(static_cast<std::size_t>(n));
+    dist = local.data();
+    source = bfs.rank[static_cast<std::size_t>(source)];
+  }
   std::fill(dist, dist + n, kUnreachable);
   std::size_t pending = 1;  // entries in the ring, stale ones included
   const std::size_t most_buckets = 16 * static_cast<std::size_t>(n) + 4096;
@@ -128,9 +139,9 @@ bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
   // The graph's arrays through local pointers: the stores into `dist` and the buckets could alias the
   // vectors' members, which the compiler would otherwise reload at every edge (0.72 -> 0.59 ms a run
   // on SCAPE, with the masked slot).
-  const int* const offsets = graph.offsets.data();
-  const int* const neighbors = graph.neighbors.data();
-  const double* const lengths = graph.lengths.data();
+  const int* const offsets = renumbered ? bfs.offsets.data() : graph.offsets.data();
+  const int* const neighbors = renumbered ? bfs.neighbors.data() : graph.neighbors.data();
+  const double* const lengths = renumbered ? bfs.lengths.data() : graph.lengths.data();
   for (std::size_t b = 0; pending > 0; ++b) {
     if (b > most_buckets) {
       for (std::size_t k = 0; k < ring; ++k) buckets[k].clear();  // the next run starts empty
@@ -156,6 +167,8 @@ bool bucket_distances(const EdgeGraph& graph, int source, double* dist) {
     pending -= here.size();
     here.clear();
   }
+  if (renumbered)
+    for (int k = 0; k < n; ++k) out[bfs.order[static_cast<std::size_t>(k)]] = local[static_cast<std::size_t>(k)];
   return true;
 }
 

@@ -56,6 +56,41 @@ EdgeGraph build_edge_graph(const Mesh& mesh) {
     g.min_length = *lo;
     g.max_length = *hi;
   }
+  // Breadth-first numbering, component by component from its least vertex; each vertex's neighbours
+  // sorted by their new numbers, as in the graph itself.
+  EdgeGraph::Renumbered& r = g.bfs;
+  r.rank.assign(static_cast<std::size_t>(n), -1);
+  r.order.reserve(static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s) {
+    if (r.rank[static_cast<std::size_t>(s)] >= 0) continue;
+    std::size_t head = r.order.size();
+    r.rank[static_cast<std::size_t>(s)] = static_cast<int>(r.order.size());
+    r.order.push_back(s);
+    for (; head < r.order.size(); ++head) {
+      const int u = r.order[head];
+      for (int e = g.offsets[static_cast<std::size_t>(u)]; e < g.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+        const int w = g.neighbors[static_cast<std::size_t>(e)];
+        if (r.rank[static_cast<std::size_t>(w)] >= 0) continue;
+        r.rank[static_cast<std::size_t>(w)] = static_cast<int>(r.order.size());
+        r.order.push_back(w);
+      }
+    }
+  }
+  r.offsets.assign(1, 0);
+  r.neighbors.reserve(g.neighbors.size());
+  r.lengths.reserve(g.lengths.size());
+  std::vector<std::pair<int, double>> around;
+  for (const int u : r.order) {
+    around.clear();
+    for (int e = g.offsets[static_cast<std::size_t>(u)]; e < g.offsets[static_cast<std::size_t>(u) + 1]; ++e)
+      around.push_back({r.rank[static_cast<std::size_t>(g.neighbors[static_cast<std::size_t>(e)])], g.lengths[static_cast<std::size_t>(e)]});
+    std::sort(around.begin(), around.end());
+    for (const auto& [w, length] : around) {
+      r.neighbors.push_back(w);
+      r.lengths.push_back(length);
+    }
+    r.offsets.push_back(static_cast<int>(r.neighbors.size()));
+  }
   return g;
 }
 

@@ -83,6 +83,40 @@ TEST(EdgeGraph, CsrSortedSymmetricNoDuplicates) {
   EXPECT_THROW(build_edge_graph(bad), InvalidInputError);
 }
 
+// The breadth-first renumbering Dijkstra's bucket queue runs on: a permutation of the vertices (the
+// isolated one too), each component's vertices consecutive, and the same edges with the same lengths.
+TEST(EdgeGraph, BreadthFirstRenumberingIsTheSameGraph) {
+  Mesh m = icosphere(2);
+  const int n0 = m.num_vertices(), f0 = m.num_faces();
+  m.V.conservativeResize(2 * n0 + 1, 3);  // a second sphere and an isolated vertex
+  m.V.middleRows(n0, n0) = m.V.topRows(n0).rowwise() + Eigen::RowVector3d(5, 0, 0);
+  m.V.row(2 * n0) << 9, 9, 9;
+  m.F.conservativeResize(2 * f0, 3);
+  m.F.bottomRows(f0) = m.F.topRows(f0).array() + n0;
+  const EdgeGraph g = build_edge_graph(m);
+  const EdgeGraph::Renumbered& r = g.bfs;
+  const auto n = static_cast<std::size_t>(g.num_vertices());
+  ASSERT_EQ(r.order.size(), n);
+  ASSERT_EQ(r.rank.size(), n);
+  ASSERT_EQ(r.offsets.size(), n + 1);
+  for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(r.rank[static_cast<std::size_t>(r.order[k])], static_cast<int>(k));
+  // Breadth first from each component's least vertex: the first sphere, then the second, then the point.
+  for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(r.order[k] < n0 ? 0 : r.order[k] < 2 * n0 ? 1 : 2, k < static_cast<std::size_t>(n0) ? 0 : k < 2 * static_cast<std::size_t>(n0) ? 1 : 2);
+  ASSERT_EQ(r.neighbors.size(), g.neighbors.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const int v = r.order[k];
+    ASSERT_EQ(r.offsets[k + 1] - r.offsets[k], g.offsets[static_cast<std::size_t>(v) + 1] - g.offsets[static_cast<std::size_t>(v)]);
+    for (int e = r.offsets[k]; e < r.offsets[k + 1]; ++e) {
+      if (e + 1 < r.offsets[k + 1]) {
+        EXPECT_LT(r.neighbors[static_cast<std::size_t>(e)], r.neighbors[static_cast<std::size_t>(e) + 1]);
+      }
+      double length = -1.0;
+      EXPECT_TRUE(adjacent(g, v, r.order[static_cast<std::size_t>(r.neighbors[static_cast<std::size_t>(e)])], &length));
+      EXPECT_EQ(length, r.lengths[static_cast<std::size_t>(e)]);
+    }
+  }
+}
+
 TEST(Dijkstra, FlatGridMatchesExactLatticeDistanceAndEuclideanBounds) {
   // The bound used: Euclidean <= d <= (octile / Euclidean at 22.5 degrees = sqrt(4 - 2 sqrt2) =
   // 1.0824) * Euclidean + (2 - sqrt2), the last term for the odd-to-odd diagonal case.
