@@ -18,6 +18,7 @@
 #endif
 
 #include "reodesic/core/errors.h"
+#include "reodesic/core/simd.h"
 
 namespace reodesic {
 
@@ -127,7 +128,7 @@ struct HksPrior {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define REODESIC_AVX2_BLOCKS 1
-// best_vertex's blocks of eight vertices with AVX2 (only where the CPU has it: `has_avx2`), from
+// best_vertex's blocks of eight vertices with AVX2 (only where the CPU has it: avx2_enabled()), from
 // vertex 0 while eight fit; returns the first vertex it did not try. The same per-lane arithmetic as
 // the SSE2 blocks (AVX2 alone, without FMA, so no multiply and add are fused into one rounding), the
 // same stop per block and lanes taken in vertex order: the scalar loop's argmin, bit for bit. Twice
@@ -167,10 +168,6 @@ __attribute__((target("avx2"))) int avx2_blocks(int VT, const std::vector<float>
   return v;
 }
 
-bool has_avx2() {
-  static const bool yes = __builtin_cpu_supports("avx2");
-  return yes;
-}
 #endif
 
 // argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
@@ -204,7 +201,7 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
   };
   int v = 0;
 #if defined(REODESIC_AVX2_BLOCKS)
-  if (has_avx2()) v = avx2_blocks(VT, want, rows, weight, within, radius, prior, best_cost, take);
+  if (avx2_enabled()) v = avx2_blocks(VT, want, rows, weight, within, radius, prior, best_cost, take);
 #endif
 #if defined(__SSE2__)
   const __m128 sign = _mm_set1_ps(-0.0f), inf = _mm_set1_ps(std::numeric_limits<float>::infinity()),

@@ -12,6 +12,7 @@
 #endif
 
 #include "reodesic/core/errors.h"
+#include "reodesic/core/simd.h"
 #include "reodesic/spectral/spectrum.h"
 
 namespace reodesic {
@@ -138,7 +139,6 @@ __attribute__((target("avx2"))) float linf_avx2(const float* a, const float* b, 
   h = _mm_max_ps(h, _mm_shuffle_ps(h, h, _MM_SHUFFLE(1, 0, 3, 2)));
   return _mm_cvtss_f32(h);
 }
-const bool kHasAvx2 = __builtin_cpu_supports("avx2");
 #endif
 
 // ||a - b||_inf over `stride` floats (a multiple of 8; the padding is zero in both, so it adds nothing).
@@ -146,9 +146,11 @@ const bool kHasAvx2 = __builtin_cpu_supports("avx2");
 // bit for bit and the sparse maps do not depend on which runs. It is the sparse stage's inner loop:
 // about 40 % of a TOPKIDS pair's time, where the ratio filter is off and far more target paths are
 // compared (kid01 -> kid00: 356 million calls, 5.4 of a path's 10 vertices before the early exit).
-inline float linf(const float* a, const float* b, int stride) {
+inline float linf(const float* a, const float* b, int stride, bool avx2) {
 #if defined(REODESIC_AVX2_LINF)
-  if (kHasAvx2) return linf_avx2(a, b, stride);
+  if (avx2) return linf_avx2(a, b, stride);
+#else
+  (void)avx2;
 #endif
 #if defined(__SSE2__)
   const __m128 sign = _mm_set1_ps(-0.0f);
@@ -201,6 +203,7 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
   const PathVectors HS(S, PS, rows_s, wanted_s, options.heat_vectors);
   const PathVectors HT(T, PT, rows_t, wanted_t, options.heat_vectors);
   const int stride = HS.stride();
+  const bool avx2 = avx2_enabled();
 
   // Algorithm 1: the least dissimilar target path for each source path, fuzzy votes at its endpoints.
   std::vector<double> votes(static_cast<std::size_t>(N) * N, 0.0);
@@ -214,7 +217,7 @@ SparseResult sparse_map_from_triplet(const ShapeData& S, const ShapeData& T, con
           if (j == m || !PT.path(j, m)) continue;
           double sum = 0;
           for (int u = 0; u < U && sum < best; ++u)
-            sum += linf(HS.at(i, l, u), HT.at(j, m, u), stride);  // ||h_pu - h_qu||_inf (Section 4.6)
+            sum += linf(HS.at(i, l, u), HT.at(j, m, u), stride, avx2);  // ||h_pu - h_qu||_inf (Section 4.6)
           if (sum < best) {
             best = sum;
             best_j = j;

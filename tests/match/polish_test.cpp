@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "reodesic/core/simd.h"
 #include "reodesic/match/polish.h"
 #include "reodesic/spectral/spectrum.h"
 #include "reodesic/shapes/procedural.h"
@@ -56,6 +57,42 @@ TEST(Polish, RoughStartReturnsToTheTruthOnAnIsometricCopy) {
   EXPECT_EQ(exact, S.num_samples());
   EXPECT_LT(p.distortion, 1e-6);
   for (const VertexMatch& x : p.map) EXPECT_NO_THROW(T.row(x.target));  // rows left for the dense map
+}
+
+// The polishing's search has an AVX2 form (where the CPU has it), an SSE2 and a scalar one, and starts
+// bounded by each image's current place; all must choose the same images bit for bit. On a stretched
+// copy (not isometric, so the images settle off the identity), with the HKS prior and the fold guard.
+TEST(Polish, TheSearchsVectorFormsChooseTheSameImages) {
+  if (!avx2_enabled()) GTEST_SKIP() << "this CPU has no AVX2: only the SSE2 and scalar forms run";
+  const Mesh m = test::spiky_sphere(4);
+  ShapeData S(m, {}), T(test::stretched_along_x(m, 1.3), {});
+  with_hks_and_truth(S, T);
+  SparseMap start;
+  for (int r = 0; r < 12; ++r) start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
+  std::vector<int> targets;
+  for (const VertexMatch& x : start) targets.push_back(x.target);
+  T.ensure_rows(targets);
+  PolishOptions options;
+  options.hks_weight = 0.5;
+  options.fold_guard = true;
+  const PolishResult wide = polish_samples(S, T, start, options);
+  PolishResult narrow;
+  {
+    const Avx2Off off;
+    ASSERT_FALSE(avx2_enabled());
+    narrow = polish_samples(S, T, start, options);
+  }
+  EXPECT_TRUE(avx2_enabled());
+  ASSERT_EQ(wide.map.size(), narrow.map.size());
+  int moved = 0;
+  for (std::size_t k = 0; k < wide.map.size(); ++k) {
+    EXPECT_EQ(wide.map[k].target, narrow.map[k].target) << "sample " << k;
+    moved += wide.map[k].target != wide.map[k].source;
+  }
+  EXPECT_GT(moved, 0);  // the stretch moved images: the search had real choices to make
+  EXPECT_EQ(wide.objective, narrow.objective);
+  EXPECT_EQ(wide.distortion, narrow.distortion);
+  EXPECT_EQ(wide.sweeps, narrow.sweeps);
 }
 
 // The HKS prior (PolishOptions::hks_weight) costs nothing at the truth of a rigidly moved copy (the

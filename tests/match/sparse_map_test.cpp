@@ -4,6 +4,7 @@
 // differs); a wrong triplet gives a worse map and a higher D_iso.
 #include <gtest/gtest.h>
 
+#include "reodesic/core/simd.h"
 #include "reodesic/match/shape_data.h"
 #include "reodesic/match/sparse_map.h"
 #include "test_shapes.h"
@@ -50,6 +51,36 @@ TEST(SparseMap, RigidCopyWithTheTrueTripletComesBackExact) {
     // Every vote is a sum of 1 - delta with delta = 0 for the path's own image: a whole number.
     for (const VertexMatch& m : r.map) EXPECT_NEAR(m.vote, std::round(m.vote), 1e-4);
   }
+}
+
+// The L_inf of the path comparison has an AVX2 form (where the CPU has it) beside the SSE2 and scalar
+// ones: the same maximum, so the same votes and the same map bit for bit, on a stretched copy without
+// the ratio filter (where the most paths are compared).
+TEST(SparseMap, TheVectorFormsOfTheComparisonVoteAlike) {
+  if (!avx2_enabled()) GTEST_SKIP() << "this CPU has no AVX2: only the SSE2 and scalar forms run";
+  ShapeData S(test::spiky_sphere(4), {}), T(test::stretched_along_x(test::spiky_sphere(4), 1.3), {});
+  const std::vector<double> times = default_heat_times(S.spectrum);
+  S.set_heat_times(times);
+  T.set_heat_times(times);
+  SparseOptions o;
+  o.filter.reodesic_filter = false;
+  const SamplePaths PS(S, o.path_vertices), PT(T, o.path_vertices);
+  SparseMap triplet;
+  for (int r = 0; r < 3; ++r) triplet.push_back({S.sample_vertex(r), T.sample_vertex(r), 0.0});
+  const SparseResult wide = sparse_map_from_triplet(S, T, PS, PT, triplet, o);
+  SparseResult narrow;
+  {
+    const Avx2Off off;
+    narrow = sparse_map_from_triplet(S, T, PS, PT, triplet, o);
+  }
+  ASSERT_GT(wide.map.size(), 10u);
+  ASSERT_EQ(wide.map.size(), narrow.map.size());
+  for (std::size_t k = 0; k < wide.map.size(); ++k) {
+    EXPECT_EQ(wide.map[k].source, narrow.map[k].source);
+    EXPECT_EQ(wide.map[k].target, narrow.map[k].target);
+    EXPECT_EQ(wide.map[k].vote, narrow.map[k].vote);
+  }
+  EXPECT_EQ(wide.distortion, narrow.distortion);
 }
 
 TEST(SparseMap, AWrongTripletGivesAWorseMap) {
