@@ -2,7 +2,7 @@
 
 namespace reodesic::detail {
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(REODESIC_AVX2_FORMS)
 const bool cpu_has_avx2 = __builtin_cpu_supports("avx2");
 #else
 const bool cpu_has_avx2 = false;

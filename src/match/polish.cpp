@@ -13,9 +13,6 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include "reodesic/core/errors.h"
 #include "reodesic/core/simd.h"
@@ -126,8 +123,7 @@ struct HksPrior {
   float scale = 0;
 };
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define REODESIC_AVX2_BLOCKS 1
+#if defined(REODESIC_AVX2_FORMS)
 // best_vertex's blocks of eight vertices with AVX2 (only where the CPU has it: avx2_enabled()), from
 // vertex 0 while eight fit; returns the first vertex it did not try. The same per-lane arithmetic as
 // the SSE2 blocks (AVX2 alone, without FMA, so no multiply and add are fused into one rounding), the
@@ -173,8 +169,8 @@ __attribute__((target("avx2"))) int avx2_blocks(int VT, const std::vector<float>
 // argmin over every target vertex of prior + sum_k weight[k] |want[k] - rows[k][v]| (weight 1 if none),
 // with early exit per vertex. `within`: if given, only the vertices v with within[v] <= radius are tried;
 // `exclusion`: vertices it excludes are never chosen. The polishing's inner loop (a fifth of a SCAPE
-// pair's time): with AVX2 eight consecutive vertices at once (avx2_blocks), the rest with SSE2 four, whose rows are four consecutive floats.
-// Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
+// pair's time): eight consecutive vertices at once with AVX2 (avx2_blocks), four with SSE2 (the rest,
+// or all without AVX2), their rows' values consecutive floats. Each lane adds the same terms in the same order as the scalar loop (mulps and addps round as mulss
 // and addss), a block stops once every lane has reached the best cost before it, and its lanes are
 // then taken in vertex order, so the argmin is the scalar loop's, bit for bit.
 // `hint`: a vertex that may be chosen (the image's current place), whose cost bounds the argmin's from
@@ -200,7 +196,7 @@ int best_vertex(int VT, const std::vector<float>& want, const std::vector<const 
     }
   };
   int v = 0;
-#if defined(REODESIC_AVX2_BLOCKS)
+#if defined(REODESIC_AVX2_FORMS)
   if (avx2_enabled()) v = avx2_blocks(VT, want, rows, weight, within, radius, prior, best_cost, take);
 #endif
 #if defined(__SSE2__)
@@ -462,11 +458,12 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
     // halves, on which half moves, so once the next sweep would start where an earlier local sweep of
     // the same half did, every configuration of the cycle has been scored and nothing new can come:
     // stop (the same result, fewer sweeps and Dijkstra rows). Also, as before, where it would start
-    // from the images of two sweeps ago.
+    // from the images of two sweeps ago, whichever sweep that was.
     inputs.push_back(image);
     const int first_local = options.alternate_halves ? 2 : 1, period = options.alternate_halves ? 2 : 1;
-    bool repeats = sweep >= 1 && next == inputs[static_cast<std::size_t>(sweep - 1)];
-    for (int t = sweep + 1 - period; !repeats && t >= first_local; t -= period) repeats = next == inputs[static_cast<std::size_t>(t)];
+    bool repeats = false;
+    for (int t = sweep - 1; !repeats && t >= 0; t -= period)
+      repeats = (t == sweep - 1 || t >= first_local) && next == inputs[static_cast<std::size_t>(t)];
     if (repeats) break;
     image = std::move(next);
     cache.require(image);

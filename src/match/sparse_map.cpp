@@ -7,9 +7,6 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 #include "reodesic/core/errors.h"
 #include "reodesic/core/simd.h"
@@ -127,8 +124,7 @@ class PathVectors {
   std::vector<float> data_;
 };
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define REODESIC_AVX2_LINF 1
+#if defined(REODESIC_AVX2_FORMS)
 __attribute__((target("avx2"))) float linf_avx2(const float* a, const float* b, int stride) {
   const __m256 sign = _mm256_set1_ps(-0.0f);
   __m256 m = _mm256_setzero_ps();
@@ -147,7 +143,7 @@ __attribute__((target("avx2"))) float linf_avx2(const float* a, const float* b, 
 // about 40 % of a TOPKIDS pair's time, where the ratio filter is off and far more target paths are
 // compared (kid01 -> kid00: 356 million calls, 5.4 of a path's 10 vertices before the early exit).
 inline float linf(const float* a, const float* b, int stride, bool avx2) {
-#if defined(REODESIC_AVX2_LINF)
+#if defined(REODESIC_AVX2_FORMS)
   if (avx2) return linf_avx2(a, b, stride);
 #else
   (void)avx2;

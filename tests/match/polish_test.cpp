@@ -41,15 +41,23 @@ int walk(const EdgeGraph& g, int v, int hops) {
   return v;
 }
 
+// A rough start: the first 12 samples, each image pushed 3 edges off the vertex of the same id (the
+// truth on a moved copy), with T's rows at those images.
+SparseMap rough_start(const ShapeData& S, ShapeData& T) {
+  SparseMap start;
+  std::vector<int> targets;
+  for (int r = 0; r < 12; ++r) {
+    start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
+    targets.push_back(start.back().target);
+  }
+  T.ensure_rows(targets);
+  return start;
+}
+
 TEST(Polish, RoughStartReturnsToTheTruthOnAnIsometricCopy) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(moved_copy(m), {});
-  // Start: the first 12 samples, each image pushed 3 edges off its true vertex (the vertex ids agree).
-  SparseMap start;
-  for (int r = 0; r < 12; ++r) start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
-  std::vector<int> targets;
-  for (const VertexMatch& x : start) targets.push_back(x.target);
-  T.ensure_rows(targets);
+  const SparseMap start = rough_start(S, T);
   const PolishResult p = polish_samples(S, T, start, {});
   ASSERT_EQ(static_cast<int>(p.map.size()), S.num_samples());
   int exact = 0;
@@ -67,11 +75,7 @@ TEST(Polish, TheSearchsVectorFormsChooseTheSameImages) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(test::stretched_along_x(m, 1.3), {});
   with_hks_and_truth(S, T);
-  SparseMap start;
-  for (int r = 0; r < 12; ++r) start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
-  std::vector<int> targets;
-  for (const VertexMatch& x : start) targets.push_back(x.target);
-  T.ensure_rows(targets);
+  const SparseMap start = rough_start(S, T);
   PolishOptions options;
   options.hks_weight = 0.5;
   options.fold_guard = true;
@@ -101,11 +105,7 @@ TEST(Polish, HksPriorKeepsTheTruthOfAnIsometricCopy) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(moved_copy(m), {});
   with_hks_and_truth(S, T);
-  SparseMap start;
-  for (int r = 0; r < 12; ++r) start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
-  std::vector<int> targets;
-  for (const VertexMatch& x : start) targets.push_back(x.target);
-  T.ensure_rows(targets);
+  const SparseMap start = rough_start(S, T);
   PolishOptions o;
   o.hks_weight = 0.4;
   const PolishResult p = polish_samples(S, T, start, o);
@@ -358,13 +358,7 @@ TEST(Polish, PointsBeyondTheSamplesReturnToTheTruthOnAnIsometricCopy) {
   const Mesh m = test::spiky_sphere(4);
   ShapeData S(m, {}), T(moved_copy(m), {});
   const std::vector<int> points = farthest_points_beyond_samples(S, 140);
-  SparseMap start;
-  std::vector<int> targets;
-  for (int r = 0; r < 12; ++r) {
-    start.push_back({S.sample_vertex(r), walk(T.graph, S.sample_vertex(r), 3), 0});
-    targets.push_back(start.back().target);
-  }
-  T.ensure_rows(targets);
+  const SparseMap start = rough_start(S, T);
   const PolishResult p = polish_points(S, T, points, start, {});
   ASSERT_EQ(p.map.size(), points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -5,6 +5,12 @@
 // any x86-64 machine); `Avx2Off` turns it off while alive, so that the tests compare the forms.
 #include <atomic>
 
+// The AVX2 forms are compiled (by GCC's or Clang's target attribute, without -mavx2) on x86-64.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define REODESIC_AVX2_FORMS 1
+#include <immintrin.h>
+#endif
+
 namespace reodesic {
 
 namespace detail {
