@@ -325,6 +325,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"shortcut stages off", {"--shortcuts-under-noise", "false"}},
       {"HKS prior off", {"--hks-prior", "0"}},
       {"fine anchors off", {"--fine-anchors", "0"}},
+      {"non-rigid refinement off", {"--nonrigid", "false"}},
   };
   return configs;
 }

@@ -37,6 +37,16 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--fine-radius", o.fine_radius, "with --fine-anchors: their polishing's ball, in target sampling radii")->capture_default_str()->check(CLI::Range(0.1, 10.0));
   app.add_option("--fine-weight-radii", o.fine_weight_radii, "with --fine-anchors: sigma of their polishing's pair weights, in source sampling radii")->capture_default_str()->check(CLI::Range(0.01, 100.0));
   app.add_option("--fine-refine-anchors", o.fine_refine_anchors, "with --fine-anchors: the dense refinement's nearest fine anchors per vertex")->capture_default_str()->check(CLI::Range(3, 1000));
+  app.add_option("--nonrigid", o.nonrigid.enabled, "stage 6: refine the dense map by deforming the source onto the target as rigidly as possible (ARAP, non-rigid ICP), each matched vertex then taking the target vertex nearest its deformed place (not in the paper)")->capture_default_str();
+  app.add_option("--nonrigid-iterations", o.nonrigid.iterations, "with --nonrigid: iterations of the deformation (one ARAP step and one correspondence update each)")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--nonrigid-weight", o.nonrigid.data_weight, "with --nonrigid: each vertex's pull to its image, relative to its ARAP edge weights")->capture_default_str()->check(CLI::Range(1e-6, 1e6));
+  app.add_option("--nonrigid-initial-weight", o.nonrigid.initial_data_weight, "with --nonrigid: the pull's weight at the start, falling geometrically to --nonrigid-weight over --nonrigid-levels parts of the iterations (0: constant)")->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  app.add_option("--nonrigid-levels", o.nonrigid.levels, "with --nonrigid-initial-weight: how many parts")->capture_default_str()->check(CLI::Range(1, 1000));
+  app.add_option("--nonrigid-start", o.nonrigid.start, "with --nonrigid: where the deformation starts: rigid (the source rigidly aligned to the map), map (the matched vertices at their images) or both (the lower final objective wins)")
+      ->capture_default_str()
+      ->transform(CLI::CheckedTransformer(std::map<std::string, NonrigidStart>{{"rigid", NonrigidStart::Rigid}, {"map", NonrigidStart::Map}, {"both", NonrigidStart::Both}}, CLI::ignore_case));
+  app.add_option("--nonrigid-normal", o.nonrigid.normal_min, "with --nonrigid: least cosine between a deformed vertex's normal and its image's")->capture_default_str()->check(CLI::Range(-1.0, 1.0));
+  app.add_option("--nonrigid-reach", o.nonrigid.max_distance_edges, "with --nonrigid: farthest image from a deformed vertex, in target mean edge lengths")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_option("--fine-hks-prior", o.fine_hks_prior, "with --fine-anchors: the HKS prior of their polishing, where stage 5f runs (0 = none)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--fine-alternate", o.fine_alternate, "with --fine-anchors: their polishing moves the even and the odd points in turn")->capture_default_str();
   app.add_option("--fine-under-noise", o.fine_under_noise, "with --fine-anchors: also where the two shapes are not homeomorphic (tunnels, glued contacts, holes)")->capture_default_str();

@@ -800,6 +800,18 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.times.total = since(start);
   say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", r.anchors.size(),
                   r.dense.mean_candidates, r.dense.unmatched, r.times.dense));
+  // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as
+  // possible from the dense map; each matched vertex takes the target vertex nearest its deformed place.
+  if (o.nonrigid.enabled) {
+    t0 = Clock::now();
+    const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, r.map, o.nonrigid);
+    r.map = deformed.map;
+    r.nonrigid_moved = deformed.moved;
+    r.times.nonrigid = since(t0);
+    say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
+                    deformed.moved, S->num_vertices() - r.dense.unmatched, r.times.nonrigid));
+  }
+  r.times.total = since(start);
   return r;
 }
 
@@ -840,16 +852,18 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   to_input_indices(r.anchors, ws, wt);
   to_input_indices(r.polished.map, ws, wt);
   // Every input vertex takes its welded vertex's image (a seam's copies map alike).
-  std::vector<int> map(static_cast<std::size_t>(source.num_vertices()), -1);
-  int unmatched = 0;
-  for (std::size_t v = 0; v < map.size(); ++v) {
-    const int t = r.map[static_cast<std::size_t>(ws.to_welded[v])];
-    map[v] = t < 0 ? -1 : wt.representative[static_cast<std::size_t>(t)];
-    unmatched += map[v] < 0;
-  }
-  r.map = map;
-  r.dense.map = std::move(map);
-  r.dense.unmatched = unmatched;  // no_candidate and inconsistent stay counts of welded vertices
+  auto to_input = [&](const std::vector<int>& welded) {
+    std::vector<int> map(static_cast<std::size_t>(source.num_vertices()), -1);
+    for (std::size_t v = 0; v < map.size(); ++v) {
+      const int t = welded[static_cast<std::size_t>(ws.to_welded[v])];
+      map[v] = t < 0 ? -1 : wt.representative[static_cast<std::size_t>(t)];
+    }
+    return map;
+  };
+  r.map = to_input(r.map);
+  r.dense.map = to_input(r.dense.map);
+  // no_candidate and inconsistent stay counts of welded vertices
+  r.dense.unmatched = static_cast<int>(std::count(r.map.begin(), r.map.end(), -1));
   r.source_vertices = source.num_vertices();
   r.target_vertices = target.num_vertices();
   r.welded_source = ws.merged;
@@ -1006,10 +1020,11 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"orientation_agreement_before_polish", r.orientation_before_polish},
                 {"reflected_twin", r.twin},
                 {"trusted_twin", r.trusted_twin},
-                {"extremity_rigidity", r.extremity_rigidity}};
+                {"extremity_rigidity", r.extremity_rigidity},
+                {"nonrigid_moved", r.nonrigid_moved}};
   j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
-                {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense},
+                {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense}, {"nonrigid", r.times.nonrigid},
                 {"total", r.times.total}};
   return j;
 }

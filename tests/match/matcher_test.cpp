@@ -181,7 +181,7 @@ TEST(Matcher, ProgressIsOneLinePerStageAndTheCandidatesGoToDetail) {
   o.progress = [&](const std::string& line) { lines.push_back(line); };
   o.detail = [&](const std::string& line) { details.push_back(line); };
   match(m, test::rigidly_moved(m), o);
-  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "HKS polish:", "fine anchors:", "polish:", "dense map:"};
+  const std::vector<std::string> stages = {"shapes:", "brute force:", "sparse maps:", "refine:", "selection:", "HKS polish:", "fine anchors:", "polish:", "dense map:", "non-rigid refinement:"};
   ASSERT_EQ(lines.size(), stages.size());
   for (std::size_t k = 0; k < stages.size(); ++k) EXPECT_EQ(lines[k].rfind(stages[k], 0), 0u) << lines[k];
   ASSERT_FALSE(details.empty());
@@ -376,7 +376,8 @@ TEST(Matcher, RealScapePairGainsByTheFineAnchors) {
   EXPECT_EQ(r.dense.unmatched, plain.dense.unmatched);  // the refinement moves images only
   // The fine anchors begin with the samples (farthest-point order).
   for (std::size_t i = 0; i < r.polished.map.size(); ++i) EXPECT_EQ(r.fine.map[i].source, r.polished.map[i].source);
-  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  // Stage 4.7's maps (stage 6 refines both further).
+  const EvalResult e = evaluate_map(p->target, r.dense.map, p->truth), ep = evaluate_map(p->target, plain.dense.map, p->truth);
   EXPECT_LT(e.d_grd, 1.5);
   EXPECT_GT(ep.d_grd, 1.8);
   const auto report = match_report(r, defaults);
@@ -408,7 +409,8 @@ TEST(Matcher, RealScapePairKeepsTheTorsoFromFoldingFrontToBack) {
   EXPECT_EQ(w.rigidity_class, wp.rigidity_class);
   EXPECT_GT(w.orientation, wp.orientation + 0.1);
   EXPECT_GT(w.distortion, wp.distortion);  // the distortion alone prefers the fold
-  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  // Stage 4.7's maps (stage 6 refines both further).
+  const EvalResult e = evaluate_map(p->target, r.dense.map, p->truth), ep = evaluate_map(p->target, plain.dense.map, p->truth);
   EXPECT_LT(e.d_grd, 5.0);
   EXPECT_GT(ep.d_grd, 6.0);
 }
@@ -455,6 +457,28 @@ TEST(Matcher, RealShrecPairNeedsTwelveFinalists) {
   EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, session15_places()).map, p->truth).d_grd, 30.0);
 }
 
+// Stage 6 on SCAPE 003->004 (the poses are not isometric: the dense map's images slide by a few edges
+// region by region): the source deformed as rigidly as possible onto the target brings D_grd from 4.15
+// to 2.85, and it touches nothing before it (the same dense map as with the stage off).
+TEST(Matcher, RealScapePairGainsByTheNonrigidRefinement) {
+  const auto p = real_pair("scape", "mesh003", "mesh004", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const MatchOptions defaults;
+  ASSERT_TRUE(defaults.nonrigid.enabled);
+  const MatchResult r = match(p->source, p->target, defaults);
+  MatchOptions off;
+  off.nonrigid.enabled = false;
+  const MatchResult plain = match(p->source, p->target, off);
+  EXPECT_EQ(r.dense.map, plain.map);
+  EXPECT_EQ(plain.map, plain.dense.map);
+  EXPECT_GT(r.nonrigid_moved, p->source.num_vertices() / 2);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  EXPECT_LT(e.d_grd, 3.3);
+  EXPECT_GT(ep.d_grd, 3.8);
+  EXPECT_EQ(e.unmatched_share, ep.unmatched_share);  // unmatched vertices stay unmatched
+  EXPECT_EQ(match_report(r, defaults).at("dense").at("nonrigid_moved"), r.nonrigid_moved);
+}
+
 // SCAPE 004->005: the right extremity map's best sparse map is 5th by reodesic D_iso but 34th by
 // plain-geodesic D_iso, so only the reodesic ranking's places, which every pair gets since session
 // 16, make it a finalist (22.6 -> 7.3; 10.9 with 12 places of the plain-geodesic ranking alone).
@@ -471,7 +495,7 @@ TEST(Matcher, RealScapePairNeedsTheReodesicRankingToo) {
   // As measured (10.9): session 19's HKS prior brings that map to 9.0, and with the fine anchors 9.6.
   geodesic.hks_prior = 0;
   geodesic.fine_anchors = 0;
-  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, geodesic).map, p->truth).d_grd, 10.0);
+  EXPECT_GT(evaluate_map(p->target, match(p->source, p->target, geodesic).dense.map, p->truth).d_grd, 10.0);  // stage 4.7's map
 }
 
 // SHREC'19 shape1 -> shape44 (4,706 and 6,890 vertices, each its own connectivity): the finalists with
@@ -635,7 +659,8 @@ TEST(Matcher, RealScapePairGainsByTheHksPrior) {
   EXPECT_FALSE(plain.hks_prior_on);
   EXPECT_EQ(r.winner_candidate, plain.winner_candidate);
   EXPECT_EQ(r.refined_distortion, plain.refined_distortion);  // the same winner, through the same triplet
-  const EvalResult e = evaluate_map(p->target, r.map, p->truth), ep = evaluate_map(p->target, plain.map, p->truth);
+  // Stage 4.7's maps (stage 6 refines both further).
+  const EvalResult e = evaluate_map(p->target, r.dense.map, p->truth), ep = evaluate_map(p->target, plain.dense.map, p->truth);
   EXPECT_LT(e.d_grd, 5.5);
   EXPECT_GT(ep.d_grd, 6.5);
   EXPECT_LT(e.unmatched_share, 0.02);
@@ -923,7 +948,7 @@ TEST(Matcher, RealTunnelledScapePairNeedsTheShortcutStages) {
   off.shortcuts_under_noise = false;
   const MatchResult f = match(noisy.mesh, p->target, off);
   EXPECT_EQ(f.shortcut_side, 0);
-  EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 8.0);
+  EXPECT_GT(evaluate_map(p->target, f.dense.map, truth).d_grd, 8.0);  // stage 4.7's map
 }
 
 // SCAPE mesh004 with three tunnels (the bench's `--perturb tunnels=3,seed=3,gap=40,ratio=2.5`)

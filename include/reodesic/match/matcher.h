@@ -11,6 +11,7 @@
 #include "reodesic/core/mesh.h"
 #include "reodesic/match/brute_force.h"
 #include "reodesic/match/dense_map.h"
+#include "reodesic/match/nonrigid_icp.h"
 #include "reodesic/match/polish.h"
 #include "reodesic/match/refine.h"
 #include "reodesic/match/rigidity.h"
@@ -286,6 +287,10 @@ struct MatchOptions {
   // away and the samples are polished again; the lower objective decides.
   bool mirror_folds = true;
   int mirror_fold_rounds = 2;
+  // Stage 6 (not in the paper, nonrigid_icp.h): the dense map refined by deforming the source onto the
+  // target as rigidly as possible, each matched vertex then taking the target vertex nearest its
+  // deformed place.
+  NonrigidIcpOptions nonrigid;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
   // One line per candidate of the selection (each finalist's and twin's orientation agreement and
   // polished distortion): what `match --verbose` prints. Empty = none.
@@ -296,9 +301,9 @@ struct MatchOptions {
 
 // Seconds per stage (Section 4.10). `selection`: the flip check and the polishing of every finalist and
 // twin (stage 5); `fine`: stage 5g's fine anchors; `dense`: the winner's other polishings and the dense
-// map (4.7), which the paper's "dense" holds together with its selection.
+// map (4.7), which the paper's "dense" holds together with its selection; `nonrigid`: stage 6.
 struct StageTimes {
-  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, total = 0;
+  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, nonrigid = 0, total = 0;
 };
 
 // One candidate of the selection (stage 5): a refined finalist's dense map or its reflected or trusted
@@ -344,7 +349,8 @@ struct MatchResult {
   bool hks_prior_on = false;            // stage 5f ran (MatchOptions::hks_prior)
   PolishResult fine;                    // stage 5g's fine anchors, polished (empty when it did not run)
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
-  DenseResult dense;
+  DenseResult dense;                    // stage 4.7's dense map (before stage 6) and its statistics
+  int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin

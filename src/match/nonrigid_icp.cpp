@@ -1,0 +1,303 @@
+#include "reodesic/match/nonrigid_icp.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <nanoflann.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
+#include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/spectral/laplacian.h"
+
+namespace reodesic {
+namespace {
+
+using Points = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+
+template <typename F>
+void for_each_vertex(int n, F f) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) f(v);
+  });
+}
+
+// The rotation nearest a 3 x 3 matrix (its polar factor), never a reflection.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d v = svd.matrixV();
+  Eigen::Matrix3d r = v * svd.matrixU().transpose();
+  if (r.determinant() < 0) {
+    v.col(2) *= -1;
+    r = v * svd.matrixU().transpose();
+  }
+  return r;
+}
+
+// The rotation part of `a` (the R maximising trace(R^T a)), by Mueller et al. 2016's iteration ("A
+// robust method to extract the rotational part of deformations") warm-started from `r`: each step
+// turns r about the axis that the columns of a pull it, until it stops. From the previous
+// iteration's rotation a few steps suffice; the SVD (nearest_rotation) took 40 % of the stage.
+Eigen::Matrix3d rotation_towards(const Eigen::Matrix3d& a, Eigen::Matrix3d r) {
+  for (int step = 0; step < 8; ++step) {
+    const Eigen::Vector3d omega = (r.col(0).cross(a.col(0)) + r.col(1).cross(a.col(1)) + r.col(2).cross(a.col(2))) /
+                                  (std::abs(r.col(0).dot(a.col(0)) + r.col(1).dot(a.col(1)) + r.col(2).dot(a.col(2))) + 1e-12);
+    const double angle = omega.norm();
+    if (!(angle > 1e-6)) break;  // also stops on NaN
+    r = Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix() * r;
+  }
+  return r;
+}
+
+// Edge weights of the ARAP energy: the cotangent weights (laplacian.h), floored at a small positive
+// value so that the system stays positive definite on obtuse triangles.
+struct Neighbourhoods {
+  std::vector<int> offsets, neighbors;
+  std::vector<double> weights;
+  Eigen::VectorXd degree;  // sum of a vertex's weights
+};
+
+Neighbourhoods arap_neighbourhoods(const Mesh& mesh) {
+  const Eigen::SparseMatrix<double> L = cotan_laplacian(mesh);  // column-major, symmetric
+  Neighbourhoods nb;
+  const int n = mesh.num_vertices();
+  nb.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+  nb.degree = Eigen::VectorXd::Zero(n);
+  for (int v = 0; v < n; ++v) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, v); it; ++it) {
+      if (it.row() == v) continue;
+      const double w = std::max(-it.value(), 1e-3);
+      nb.neighbors.push_back(static_cast<int>(it.row()));
+      nb.weights.push_back(w);
+      nb.degree[v] += w;
+    }
+    nb.offsets[static_cast<std::size_t>(v) + 1] = static_cast<int>(nb.neighbors.size());
+  }
+  return nb;
+}
+
+// Area-weighted vertex normals of `mesh` with its vertices at `X` (zero where a vertex has no face).
+struct VertexFaces {
+  std::vector<int> offsets, faces;
+};
+
+VertexFaces vertex_faces(const Mesh& mesh) {
+  VertexFaces vf;
+  vf.offsets.assign(static_cast<std::size_t>(mesh.num_vertices()) + 1, 0);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) ++vf.offsets[static_cast<std::size_t>(mesh.F(f, k)) + 1];
+  for (std::size_t v = 1; v < vf.offsets.size(); ++v) vf.offsets[v] += vf.offsets[v - 1];
+  vf.faces.resize(static_cast<std::size_t>(vf.offsets.back()));
+  std::vector<int> fill(vf.offsets.begin(), vf.offsets.end() - 1);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) vf.faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(mesh.F(f, k))]++)] = f;
+  return vf;
+}
+
+Points vertex_normals(const Mesh& mesh, const VertexFaces& vf, const Points& X) {
+  Points N(X.rows(), 3);
+  for_each_vertex(static_cast<int>(X.rows()), [&](int v) {
+    Eigen::RowVector3d n = Eigen::RowVector3d::Zero();
+    for (int k = vf.offsets[static_cast<std::size_t>(v)]; k < vf.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int f = vf.faces[static_cast<std::size_t>(k)];
+      const Eigen::RowVector3d a = X.row(mesh.F(f, 0)), b = X.row(mesh.F(f, 1)), c = X.row(mesh.F(f, 2));
+      n += (b - a).cross(c - a);
+    }
+    const double length = n.norm();
+    N.row(v) = length > 0 ? Eigen::RowVector3d(n / length) : Eigen::RowVector3d::Zero();
+  });
+  return N;
+}
+
+using TargetTree = nanoflann::KDTreeEigenMatrixAdaptor<Points, 3, nanoflann::metric_L2_Simple>;
+
+}  // namespace
+
+namespace {
+
+// One run of the deformation, from the rigid alignment or (at_map) from the map's images.
+NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vector<int>& map, const NonrigidIcpOptions& options,
+                         bool at_map) {
+  NonrigidIcpResult result;
+  result.map = map;
+  const int n = source.num_vertices();
+  result.deformed = source.V;
+  if (!options.enabled || options.iterations <= 0 || n == 0 || source.num_faces() == 0 || target.num_vertices() == 0)
+    return result;
+  const Points P = source.V, Q = target.V;
+
+  // The rigid motion that best carries the matched source vertices onto their images (Procrustes):
+  // the deformation's start, and every vertex's first rotation.
+  Eigen::RowVector3d cp = Eigen::RowVector3d::Zero(), cq = Eigen::RowVector3d::Zero();
+  int matched = 0;
+  for (int v = 0; v < n; ++v)
+    if (map[static_cast<std::size_t>(v)] >= 0) {
+      cp += P.row(v);
+      cq += Q.row(map[static_cast<std::size_t>(v)]);
+      ++matched;
+    }
+  if (matched < 3) return result;
+  cp /= matched;
+  cq /= matched;
+  Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+  for (int v = 0; v < n; ++v)
+    if (map[static_cast<std::size_t>(v)] >= 0)
+      cross += (P.row(v) - cp).transpose() * (Q.row(map[static_cast<std::size_t>(v)]) - cq);
+  const Eigen::Matrix3d R0 = nearest_rotation(cross);
+  Points X = ((P.rowwise() - cp) * R0.transpose()).rowwise() + cq;
+  std::vector<Eigen::Matrix3d> R(static_cast<std::size_t>(n), R0);
+
+  // The global step's matrix, L + lambda I, is the same in every iteration of a level: factored once
+  // a level. A vertex without an image is pulled to where it is (no pull at all).
+  const Neighbourhoods nb = arap_neighbourhoods(source);
+  double lambda = 0;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  auto factor = [&](double weight) {
+    lambda = weight * nb.degree.mean();
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int v = 0; v < n; ++v) {
+      entries.emplace_back(v, v, nb.degree[v] + lambda);
+      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k)
+        entries.emplace_back(v, nb.neighbors[static_cast<std::size_t>(k)], -nb.weights[static_cast<std::size_t>(k)]);
+    }
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(entries.begin(), entries.end());
+    solver.compute(A);
+    return solver.info() == Eigen::Success;  // always, for lambda > 0: A is diagonally dominant
+  };
+  // Started at the map: matched vertices at their images, every rotation fitted to that (SVD).
+  if (at_map) {
+    for (int v = 0; v < n; ++v)
+      if (map[static_cast<std::size_t>(v)] >= 0) X.row(v) = Q.row(map[static_cast<std::size_t>(v)]);
+    for_each_vertex(n, [&](int v) {
+      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb.neighbors[static_cast<std::size_t>(k)];
+        covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
+      }
+      R[static_cast<std::size_t>(v)] = nearest_rotation(covariance);
+    });
+  }
+  const int levels = std::max(1, options.levels);
+  const double first_weight = options.initial_data_weight > 0 ? options.initial_data_weight : options.data_weight;
+
+  const TargetTree tree(3, std::cref(Q), 16);
+  const VertexFaces source_faces = vertex_faces(source);
+  const Points target_normals = vertex_normals(target, vertex_faces(target), Q);
+  const double max_distance = options.max_distance_edges * build_edge_graph(target).mean_edge_length();
+  std::vector<int> image = map;
+  const double map_reach = options.map_reach_edges * (max_distance / std::max(options.max_distance_edges, 1e-12));
+  Points b(n, 3);
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    const int level = iteration * levels / options.iterations;
+    if (iteration == 0 || level != (iteration - 1) * levels / options.iterations) {
+      const double t = levels == 1 ? 1.0 : static_cast<double>(level) / (levels - 1);
+      if (!factor(first_weight * std::pow(options.data_weight / first_weight, t))) return result;
+    }
+    // Global step: the positions that best fit the rotated source edges and the images.
+    for_each_vertex(n, [&](int v) {
+      Eigen::RowVector3d row = Eigen::RowVector3d::Zero();
+      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb.neighbors[static_cast<std::size_t>(k)];
+        row += (0.5 * nb.weights[static_cast<std::size_t>(k)] *
+                ((R[static_cast<std::size_t>(v)] + R[static_cast<std::size_t>(u)]) * (P.row(v) - P.row(u)).transpose()))
+                   .transpose();
+      }
+      const int t = image[static_cast<std::size_t>(v)];
+      row += lambda * (t >= 0 ? Eigen::RowVector3d(Q.row(t)) : Eigen::RowVector3d(X.row(v)));
+      b.row(v) = row;
+    });
+    X = solver.solve(b);
+    // Local step: each vertex's rotation, from its edges before and after.
+    for_each_vertex(n, [&](int v) {
+      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb.neighbors[static_cast<std::size_t>(k)];
+        covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
+      }
+      R[static_cast<std::size_t>(v)] = rotation_towards(covariance.transpose(), R[static_cast<std::size_t>(v)]);
+    });
+    // Correspondences: the nearest target vertex that faces the same way, within reach.
+    const Points normals = vertex_normals(source, source_faces, X);
+    for_each_vertex(n, [&](int v) {
+      const int m = map[static_cast<std::size_t>(v)];
+      auto acceptable = [&](Eigen::Index t, double squared) {
+        return normals.row(v).dot(target_normals.row(t)) >= options.normal_min && std::sqrt(squared) <= max_distance &&
+               (map_reach <= 0 || m < 0 || (Q.row(t) - Q.row(m)).norm() <= map_reach);
+      };
+      // The first acceptable of the 8 nearest; the nearest alone settles most vertices.
+      constexpr int kNearest = 8;
+      std::array<Eigen::Index, kNearest> index{};
+      std::array<double, kNearest> squared{};
+      const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
+      int t = -1;
+      if (tree.index->knnSearch(query, 1, index.data(), squared.data()) == 1 && acceptable(index[0], squared[0])) {
+        t = static_cast<int>(index[0]);
+      } else {
+        const auto found = tree.index->knnSearch(query, kNearest, index.data(), squared.data());
+        for (std::size_t k = 0; k < found; ++k)
+          if (acceptable(index[k], squared[k])) {
+            t = static_cast<int>(index[k]);
+            break;
+          }
+      }
+      if (t < 0 && options.fallback_to_map) t = m;
+      image[static_cast<std::size_t>(v)] = t;
+    });
+  }
+  // The objective at the end: the ARAP energy plus the pulls, a vertex without an image costing as
+  // much as one at the reach.
+  {
+    double energy = 0;
+    for (int v = 0; v < n; ++v) {
+      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb.neighbors[static_cast<std::size_t>(k)];
+        energy += nb.weights[static_cast<std::size_t>(k)] *
+                  ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(v)] * (P.row(v) - P.row(u)).transpose()).squaredNorm();
+      }
+      const int t = image[static_cast<std::size_t>(v)];
+      energy += lambda * (t >= 0 ? (X.row(v) - Q.row(t)).squaredNorm() : max_distance * max_distance);
+    }
+    result.energy = energy / n;
+  }
+  result.iterations = options.iterations;
+  result.pulled = static_cast<int>(std::count_if(image.begin(), image.end(), [](int t) { return t >= 0; }));
+  // The map: each matched vertex's nearest target vertex to its deformed place.
+  for_each_vertex(n, [&](int v) {
+    if (map[static_cast<std::size_t>(v)] < 0) return;
+    Eigen::Index index = 0;
+    double squared = 0;
+    const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
+    tree.index->knnSearch(query, 1, &index, &squared);
+    result.map[static_cast<std::size_t>(v)] = static_cast<int>(index);
+  });
+  for (int v = 0; v < n; ++v) result.moved += result.map[static_cast<std::size_t>(v)] != map[static_cast<std::size_t>(v)];
+  result.deformed = X;
+  return result;
+}
+
+}  // namespace
+
+NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
+                               const NonrigidIcpOptions& options) {
+  if (options.start != NonrigidStart::Both) return deform(source, target, map, options, options.start == NonrigidStart::Map);
+  NonrigidIcpResult rigid, at_map;
+  tbb::parallel_invoke([&] { rigid = deform(source, target, map, options, false); },
+                       [&] { at_map = deform(source, target, map, options, true); });
+  // The same objective from two starts: the lower end wins (ties: the rigid start).
+  if (at_map.iterations > 0 && at_map.energy < rigid.energy) {
+    at_map.started_at_map = true;
+    at_map.other_energy = rigid.energy;
+    return at_map;
+  }
+  rigid.other_energy = at_map.energy;
+  return rigid;
+}
+
+}  // namespace reodesic

@@ -1,0 +1,123 @@
+// Stage 6, the non-rigid refinement (nonrigid_icp.h): started from a map with errors, the source
+// deformed as rigidly as possible onto the target brings the map back to the truth: exactly for a
+// rigidly moved copy (whatever the target's vertex order), nearer for the figure's bent pose; it keeps
+// unmatched vertices unmatched, changes nothing without three matches, and is the same for any thread
+// count.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "reodesic/core/parallel.h"
+#include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/match/nonrigid_icp.h"
+#include "reodesic/shapes/procedural.h"
+#include "test_shapes.h"
+
+namespace reodesic {
+namespace {
+
+// Mean distance, in the target's mean edge lengths, from each matched vertex's image to its true one.
+double mean_error(const Mesh& target, const std::vector<int>& map, const std::vector<int>& truth) {
+  const double edge = build_edge_graph(target).mean_edge_length();
+  double sum = 0;
+  int count = 0;
+  for (std::size_t v = 0; v < map.size(); ++v)
+    if (map[v] >= 0) {
+      sum += (target.V.row(map[v]) - target.V.row(truth[v])).norm();
+      ++count;
+    }
+  return sum / count / edge;
+}
+
+// Each vertex's true image replaced, with probability `share`, by a random neighbour of it.
+std::vector<int> jittered(const Mesh& target, const std::vector<int>& truth, double share, unsigned seed) {
+  const EdgeGraph graph = build_edge_graph(target);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coin(0, 1);
+  std::vector<int> map = truth;
+  for (int& t : map)
+    if (coin(rng) < share) {
+      const int degree = graph.offsets[t + 1] - graph.offsets[t];
+      t = graph.neighbors[graph.offsets[t] + static_cast<int>(rng() % static_cast<unsigned>(degree))];
+    }
+  return map;
+}
+
+TEST(NonrigidIcp, ARigidlyMovedCopyComesBackExactFromAJitteredStart) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const std::vector<int> perm = test::random_permutation(source.num_vertices(), 7);
+  const Mesh target = test::permuted(test::rigidly_moved(source), perm);  // target vertex i is source vertex perm[i]
+  std::vector<int> truth(perm.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) truth[static_cast<std::size_t>(perm[i])] = static_cast<int>(i);
+  const std::vector<int> start = jittered(target, truth, 0.5, 1);
+  ASSERT_GT(mean_error(target, start, truth), 0.3);
+  const NonrigidIcpResult r = nonrigid_icp(source, target, start, {});
+  EXPECT_EQ(r.map, truth);
+  EXPECT_GT(r.moved, source.num_vertices() / 4);
+  EXPECT_LT((r.deformed - test::rigidly_moved(source).V).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(NonrigidIcp, OnTheBentPoseAStretchedStartComesBackAndTheTruthStays) {
+  // The figure's two poses (the truth is the identity). The start slides the images along the arms
+  // (the rest pose holds them along x) by a share of their distance from the body's axis, as an
+  // isometric objective slides them on a pose that is not isometric: each vertex takes the true image
+  // of the source vertex nearest its place stretched by 15 % along x.
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  const int n = source.num_vertices();
+  std::vector<int> truth(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
+  std::vector<int> start(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) {
+    Eigen::RowVector3d p = source.V.row(v);
+    p(0) *= 1.15;
+    Eigen::Index nearest = 0;
+    (source.V.rowwise() - p).rowwise().squaredNorm().minCoeff(&nearest);
+    start[static_cast<std::size_t>(v)] = static_cast<int>(nearest);
+  }
+  const double before = mean_error(target, start, truth);
+  ASSERT_GT(before, 0.5);
+  const double after = mean_error(target, nonrigid_icp(source, target, start, {}).map, truth);
+  EXPECT_LT(after, 0.3 * before) << "before " << before << ", after " << after;
+  // Started from the truth, it stays there (the bend stretches the skin over the joints a little).
+  EXPECT_LT(mean_error(target, nonrigid_icp(source, target, truth, {}).map, truth), 0.25);
+}
+
+TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  std::vector<int> truth(static_cast<std::size_t>(source.num_vertices()));
+  for (std::size_t v = 0; v < truth.size(); ++v) truth[v] = static_cast<int>(v);
+  std::vector<int> start = jittered(target, truth, 0.5, 3);
+  for (std::size_t v = 0; v < start.size(); v += 7) start[v] = -1;
+  NonrigidIcpResult one, two;
+  {
+    const ThreadLimit limit(1);
+    one = nonrigid_icp(source, target, start, {.iterations = 40});
+  }
+  {
+    const ThreadLimit limit(2);
+    two = nonrigid_icp(source, target, start, {.iterations = 40});
+  }
+  EXPECT_EQ(one.map, two.map);
+  for (std::size_t v = 0; v < start.size(); ++v) {
+    EXPECT_EQ(one.map[v] < 0, start[v] < 0) << "vertex " << v;
+    EXPECT_LT(one.map[v], target.num_vertices());
+  }
+  EXPECT_TRUE(one.deformed.allFinite());
+}
+
+TEST(NonrigidIcp, WithoutThreeMatchesOrWhenOffNothingChanges) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  std::vector<int> start(static_cast<std::size_t>(source.num_vertices()), -1);
+  start[0] = 5;
+  start[1] = 9;
+  EXPECT_EQ(nonrigid_icp(source, target, start, {}).map, start);
+  std::vector<int> all(static_cast<std::size_t>(source.num_vertices()));
+  for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>((v * 13) % all.size());
+  EXPECT_EQ(nonrigid_icp(source, target, all, {.enabled = false}).map, all);
+}
+
+}  // namespace
+}  // namespace reodesic
