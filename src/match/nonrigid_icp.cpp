@@ -8,11 +8,13 @@
 #include <Eigen/Geometry>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#include <fmt/core.h>
 #include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#include "reodesic/core/errors.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/spectral/laplacian.h"
 
@@ -117,10 +119,6 @@ Points vertex_normals(const Mesh& mesh, const VertexFaces& vf, const Points& X) 
 
 using TargetTree = nanoflann::KDTreeEigenMatrixAdaptor<Points, 3, nanoflann::metric_L2_Simple>;
 
-}  // namespace
-
-namespace {
-
 // One run of the deformation, from the rigid alignment or (at_map) from the map's images.
 NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vector<int>& map, const NonrigidIcpOptions& options,
                          bool at_map) {
@@ -171,18 +169,20 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
     solver.compute(A);
     return solver.info() == Eigen::Success;  // always, for lambda > 0: A is diagonally dominant
   };
+  // The ARAP local step's matrix at v: its weighted edges before (rows) against after (columns).
+  auto edge_covariance = [&](int v) {
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int u = nb.neighbors[static_cast<std::size_t>(k)];
+      covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
+    }
+    return covariance;
+  };
   // Started at the map: matched vertices at their images, every rotation fitted to that (SVD).
   if (at_map) {
     for (int v = 0; v < n; ++v)
       if (map[static_cast<std::size_t>(v)] >= 0) X.row(v) = Q.row(map[static_cast<std::size_t>(v)]);
-    for_each_vertex(n, [&](int v) {
-      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-        const int u = nb.neighbors[static_cast<std::size_t>(k)];
-        covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
-      }
-      R[static_cast<std::size_t>(v)] = nearest_rotation(covariance);
-    });
+    for_each_vertex(n, [&](int v) { R[static_cast<std::size_t>(v)] = nearest_rotation(edge_covariance(v)); });
   }
   const int levels = std::max(1, options.levels);
   const double first_weight = options.initial_data_weight > 0 ? options.initial_data_weight : options.data_weight;
@@ -190,9 +190,10 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
   const TargetTree tree(3, std::cref(Q), 16);
   const VertexFaces source_faces = vertex_faces(source);
   const Points target_normals = vertex_normals(target, vertex_faces(target), Q);
-  const double max_distance = options.max_distance_edges * build_edge_graph(target).mean_edge_length();
+  const double target_edge = build_edge_graph(target).mean_edge_length();
+  const double max_distance = options.max_distance_edges * target_edge;
+  const double map_reach = options.map_reach_edges * target_edge;
   std::vector<int> image = map;
-  const double map_reach = options.map_reach_edges * (max_distance / std::max(options.max_distance_edges, 1e-12));
   Points b(n, 3);
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
     const int level = iteration * levels / options.iterations;
@@ -216,12 +217,7 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
     X = solver.solve(b);
     // Local step: each vertex's rotation, from its edges before and after.
     for_each_vertex(n, [&](int v) {
-      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-        const int u = nb.neighbors[static_cast<std::size_t>(k)];
-        covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
-      }
-      R[static_cast<std::size_t>(v)] = rotation_towards(covariance.transpose(), R[static_cast<std::size_t>(v)]);
+      R[static_cast<std::size_t>(v)] = rotation_towards(edge_covariance(v).transpose(), R[static_cast<std::size_t>(v)]);
     });
     // Correspondences: the nearest target vertex that faces the same way, within reach.
     const Points normals = vertex_normals(source, source_faces, X);
@@ -286,6 +282,13 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
 
 NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
                                const NonrigidIcpOptions& options) {
+  if (static_cast<int>(map.size()) != source.num_vertices())
+    throw InvalidInputError(fmt::format("non-rigid refinement: the map has {} entries for {} source vertices", map.size(),
+                                        source.num_vertices()));
+  for (const int t : map)
+    if (t < -1 || t >= target.num_vertices())
+      throw InvalidInputError(fmt::format("non-rigid refinement: target vertex {} out of range (the target has {})", t,
+                                          target.num_vertices()));
   if (options.start != NonrigidStart::Both) return deform(source, target, map, options, options.start == NonrigidStart::Map);
   NonrigidIcpResult rigid, at_map;
   tbb::parallel_invoke([&] { rigid = deform(source, target, map, options, false); },

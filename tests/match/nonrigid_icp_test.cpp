@@ -1,12 +1,13 @@
 // Stage 6, the non-rigid refinement (nonrigid_icp.h): started from a map with errors, the source
 // deformed as rigidly as possible onto the target brings the map back to the truth: exactly for a
 // rigidly moved copy (whatever the target's vertex order), nearer for the figure's bent pose; it keeps
-// unmatched vertices unmatched, changes nothing without three matches, and is the same for any thread
-// count.
+// unmatched vertices unmatched, changes nothing without three matches, refuses a malformed map, and
+// is the same for any thread count.
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "reodesic/core/errors.h"
 #include "reodesic/core/parallel.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/match/nonrigid_icp.h"
@@ -117,6 +118,10 @@ TEST(NonrigidIcp, WithoutThreeMatchesOrWhenOffNothingChanges) {
   std::vector<int> all(static_cast<std::size_t>(source.num_vertices()));
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>((v * 13) % all.size());
   EXPECT_EQ(nonrigid_icp(source, target, all, {.enabled = false}).map, all);
+  // A map of the wrong length or with a target vertex out of range is an error, not a crash.
+  EXPECT_THROW(nonrigid_icp(source, target, std::vector<int>(3, 0), {}), InvalidInputError);
+  all[4] = target.num_vertices();
+  EXPECT_THROW(nonrigid_icp(source, target, all, {}), InvalidInputError);
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 // Why: every earlier stage scores isometry, and on pairs that are not isometric (SCAPE's poses stretch
 // by several percent, NOTES.md section 26) the isometric optimum slides images along the surface by a
 // few edges, region by region. A deformation that keeps each part of the source nearly rigid resists
-// such slides: a shift along a limb stretches the joints. SCAPE's five hardest pairs, prototype: mean
-// D_grd 4.14 -> 2.51 (NOTES.md section 57).
+// such slides: a shift along a limb stretches the joints. Mean D_grd over SCAPE 3.85 -> 2.50, FAUST
+// 1.69 -> 1.19, SHREC'19 3.80 -> 2.83 (NOTES.md section 57).
 #include <vector>
 
 #include <Eigen/Core>
@@ -30,8 +30,9 @@ struct NonrigidIcpOptions {
   // edge weights: small, so that the deformation stays rigid and the images follow it, not the
   // reverse. 0.003 / 0.01 / 0.03 at 160 iterations: 3.21 / 2.59 / 3.11.
   double data_weight = 0.01;
-  // A schedule: the weight falls geometrically from initial_data_weight (0: data_weight) to
-  // data_weight over `levels` equal parts of the iterations.
+  // Measured and not kept (NOTES.md section 57; the defaults switch them off): a schedule, the weight
+  // falling geometrically from initial_data_weight (0: data_weight) to data_weight over `levels` equal
+  // parts of the iterations (0.3 -> 0.01: FAUST 1.49 -> 1.20 but SCAPE's hard pairs 2.54 -> 3.31).
   double initial_data_weight = 0;
   int levels = 1;
   // A deformed vertex's image is among its 8 nearest target vertices, the first whose normal agrees
@@ -43,8 +44,11 @@ struct NonrigidIcpOptions {
   // vertices at their images with every rotation fitted to that, or both, the lower final objective
   // winning (NOTES.md section 57).
   NonrigidStart start = NonrigidStart::Both;
-  bool fallback_to_map = false;   // no such image: pulled to the input map's image instead of none
-  double map_reach_edges = 0;     // > 0: an image also lies within this many target mean edges (Euclidean) of the input map's
+  // Also measured and not kept: a vertex with no such image pulled to the input map's image instead
+  // of none (SCAPE's hard pairs 2.54 -> 3.27); an image required within map_reach_edges (> 0) target
+  // mean edges of the input map's (8: 2.72).
+  bool fallback_to_map = false;
+  double map_reach_edges = 0;
 };
 
 struct NonrigidIcpResult {
@@ -58,7 +62,7 @@ struct NonrigidIcpResult {
   int moved = 0;              // matched vertices whose image changed
 };
 
-// `map`: per source vertex, its target vertex or -1 (#V_source entries). Both meshes in one frame of
+// `map`: per source vertex, its target vertex or -1 (#V_source entries; else InvalidInputError). Both meshes in one frame of
 // units (the matcher passes its unit-area copies); the source's faces must be wound consistently
 // (normals). Deterministic for any thread count.
 NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
