@@ -45,6 +45,8 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_option("--nonrigid-start", o.nonrigid.start, "with --nonrigid: where the deformation starts: rigid (the source rigidly aligned to the map), map (the matched vertices at their images) or both (the lower final objective wins)")
       ->capture_default_str()
       ->transform(CLI::CheckedTransformer(std::map<std::string, NonrigidStart>{{"rigid", NonrigidStart::Rigid}, {"map", NonrigidStart::Map}, {"both", NonrigidStart::Both}}, CLI::ignore_case));
+  app.add_option("--nonrigid-robust-under-noise", o.nonrigid_robust_strain_under_noise, "with --nonrigid, where the Euler characteristics differ: each source edge's weight falls with its strain as 1 / (1 + (strain / this)^2), so that a tunnel's tube may stretch (0 = off)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  app.add_option("--nonrigid-robust", o.nonrigid.robust_strain, "with --nonrigid: the same on every pair (0 = only under noise, as above)")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--nonrigid-normal", o.nonrigid.normal_min, "with --nonrigid: least cosine between a deformed vertex's normal and its image's")->capture_default_str()->check(CLI::Range(-1.0, 1.0));
   app.add_option("--nonrigid-reach", o.nonrigid.max_distance_edges, "with --nonrigid: farthest image from a deformed vertex, in target mean edge lengths")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_option("--fine-hks-prior", o.fine_hks_prior, "with --fine-anchors: the HKS prior of their polishing, where stage 5f runs (0 = none)")->capture_default_str()->check(CLI::Range(0.0, 100.0));

@@ -804,7 +804,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // possible from the dense map; each matched vertex takes the target vertex nearest its deformed place.
   if (o.nonrigid.enabled) {
     t0 = Clock::now();
-    const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, r.map, o.nonrigid);
+    NonrigidIcpOptions nonrigid = o.nonrigid;
+    if (topology_differs && o.nonrigid_robust_strain_under_noise > 0) nonrigid.robust_strain = o.nonrigid_robust_strain_under_noise;
+    const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, r.map, nonrigid);
     r.map = deformed.map;
     r.nonrigid_moved = deformed.moved;
     r.times.nonrigid = since(t0);
@@ -919,6 +921,12 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
+      {"nonrigid", o.nonrigid.enabled},
+      {"nonrigid_iterations", o.nonrigid.iterations},
+      {"nonrigid_weight", o.nonrigid.data_weight},
+      {"nonrigid_start", o.nonrigid.start == NonrigidStart::Both ? "both" : o.nonrigid.start == NonrigidStart::Map ? "map" : "rigid"},
+      {"nonrigid_robust", o.nonrigid.robust_strain},
+      {"nonrigid_robust_under_noise", o.nonrigid_robust_strain_under_noise},
       {"hks_prior", o.hks_prior},
       {"hks_prior_under_noise", o.hks_prior_under_noise},
       {"hks_prior_on", r.hks_prior_on},

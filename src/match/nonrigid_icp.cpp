@@ -153,11 +153,13 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
 
   // The global step's matrix, L + lambda I, is the same in every iteration of a level: factored once
   // a level. A vertex without an image is pulled to where it is (no pull at all).
-  const Neighbourhoods nb = arap_neighbourhoods(source);
+  Neighbourhoods nb = arap_neighbourhoods(source);
+  const std::vector<double> base_weights = nb.weights;
   double lambda = 0;
+  const double base_mean_degree = nb.degree.mean();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   auto factor = [&](double weight) {
-    lambda = weight * nb.degree.mean();
+    lambda = weight * base_mean_degree;
     std::vector<Eigen::Triplet<double>> entries;
     for (int v = 0; v < n; ++v) {
       entries.emplace_back(v, v, nb.degree[v] + lambda);
@@ -200,6 +202,26 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
     if (iteration == 0 || level != (iteration - 1) * levels / options.iterations) {
       const double t = levels == 1 ? 1.0 : static_cast<double>(level) / (levels - 1);
       if (!factor(first_weight * std::pow(options.data_weight / first_weight, t))) return result;
+    }
+    // Robust weights (options.robust_strain > 0): every 20 iterations each edge's weight falls with its
+    // strain, |(X_v - X_u) - R_v (P_v - P_u)| / |P_v - P_u|, as 1 / (1 + (strain / sigma)^2).
+    if (options.robust_strain > 0 && iteration > 0 && iteration % 20 == 0) {
+      for (int v = 0; v < n; ++v) {
+        double degree = 0;
+        for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+          const int u = nb.neighbors[static_cast<std::size_t>(k)];
+          const Eigen::Vector3d e = (P.row(v) - P.row(u)).transpose();
+          const double sv = ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(v)] * e).norm();
+          const double su = ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(u)] * e).norm();
+          const double strain = std::max(sv, su) / std::max(e.norm(), 1e-12) / options.robust_strain;
+          nb.weights[static_cast<std::size_t>(k)] = base_weights[static_cast<std::size_t>(k)] / (1 + strain * strain);
+          degree += nb.weights[static_cast<std::size_t>(k)];
+        }
+        nb.degree[v] = degree;
+      }
+      const double keep = lambda;
+      if (!factor(keep / base_mean_degree)) return result;
+      lambda = keep;
     }
     // Global step: the positions that best fit the rotated source edges and the images.
     for_each_vertex(n, [&](int v) {

@@ -291,6 +291,11 @@ struct MatchOptions {
   // target as rigidly as possible, each matched vertex then taking the target vertex nearest its
   // deformed place.
   NonrigidIcpOptions nonrigid;
+  // Where the Euler characteristics differ, stage 6 weighs each edge of the source down by its strain
+  // (NonrigidIcpOptions::robust_strain): a tunnel's tube must stretch from one part to the other, and
+  // at full weight it pulls the two together. SCAPE with 3 tunnels (seed 1), its 8 right pairs: 4.80 ->
+  // 4.43 at 0.5 (NOTES.md section 57). 0 = off.
+  double nonrigid_robust_strain_under_noise = 0.5;
   std::function<void(const std::string&)> progress;  // one line per stage; empty = quiet
   // One line per candidate of the selection (each finalist's and twin's orientation agreement and
   // polished distortion): what `match --verbose` prints. Empty = none.

@@ -49,6 +49,11 @@ struct NonrigidIcpOptions {
   // mean edges of the input map's (8: 2.72).
   bool fallback_to_map = false;
   double map_reach_edges = 0;
+  // > 0: every 20 iterations each source edge's weight falls with its strain |(X_v - X_u) - R (P_v -
+  // P_u)| / |P_v - P_u| as 1 / (1 + (strain / robust_strain)^2). The matcher sets it where the
+  // topology differs (MatchOptions::nonrigid_robust_strain_under_noise); on SCAPE's five hardest
+  // clean pairs and FAUST 0.5 gave 2.47 / 1.16 against 2.45 / 1.19.
+  double robust_strain = 0;
 };
 
 struct NonrigidIcpResult {
