@@ -84,6 +84,22 @@ TEST(NonrigidIcp, OnTheBentPoseAStretchedStartComesBackAndTheTruthStays) {
   EXPECT_LT(mean_error(target, nonrigid_icp(source, target, truth, {}).map, truth), 0.25);
 }
 
+TEST(NonrigidIcp, UnderNoiseRobustWeightsLetATunnelsTubeStretch) {
+  // The figure in its bent pose with the hand-to-hip tunnel, against the rest pose, where the hand is
+  // far from the hip; started at the truth (the identity on the original vertices). At full weight
+  // the tube holds the hand at the hip; weighed down by its strain it lets go.
+  const Mesh source = articulated_figure({.resolution = 2, .pose = 1.0, .tunnel = true});
+  const Mesh target = articulated_figure({.resolution = 2});
+  const int n = target.num_vertices();
+  std::vector<int> start(static_cast<std::size_t>(source.num_vertices()), -1), truth(start.size(), 0);
+  for (const int v : referenced_vertices(source))
+    if (v < n) start[static_cast<std::size_t>(v)] = truth[static_cast<std::size_t>(v)] = v;
+  const double rigid = mean_error(target, nonrigid_icp(source, target, start, {}).map, truth);
+  const double robust = mean_error(target, nonrigid_icp(source, target, start, {.robust_strain = 0.5}).map, truth);
+  EXPECT_GT(rigid, 3.0);
+  EXPECT_LT(robust, 0.5 * rigid) << "at full weight " << rigid << ", robust " << robust;
+}
+
 TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
