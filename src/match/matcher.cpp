@@ -797,7 +797,6 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.polish_rows = rows.computed_rows();
   r.map = r.dense.map;
   r.times.dense = since(t0) - r.times.fine;
-  r.times.total = since(start);
   say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", r.anchors.size(),
                   r.dense.mean_candidates, r.dense.unmatched, r.times.dense));
   // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as

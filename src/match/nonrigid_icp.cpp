@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -119,19 +120,28 @@ Points vertex_normals(const Mesh& mesh, const VertexFaces& vf, const Points& X) 
 
 using TargetTree = nanoflann::KDTreeEigenMatrixAdaptor<Points, 3, nanoflann::metric_L2_Simple>;
 
-// One run of the deformation, from the rigid alignment or (at_map) from the map's images.
-NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vector<int>& map, const NonrigidIcpOptions& options,
-                         bool at_map) {
-  NonrigidIcpResult result;
-  result.map = map;
-  const int n = source.num_vertices();
-  result.deformed = source.V;
-  if (!options.enabled || options.iterations <= 0 || n == 0 || source.num_faces() == 0 || target.num_vertices() == 0)
-    return result;
-  const Points P = source.V, Q = target.V;
+// What both starts share: the source's edge weights, the target's k-d tree and normals, and the rigid
+// motion that best carries the matched source vertices onto their images (Procrustes).
+struct Prepared {
+  Points P, Q;
+  Neighbourhoods nb;
+  VertexFaces source_faces;
+  Points target_normals;
+  double target_edge = 0;
+  std::unique_ptr<TargetTree> tree;  // over Q
+  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
+  Points aligned;                    // the source moved by R0 and the shift
+};
 
-  // The rigid motion that best carries the matched source vertices onto their images (Procrustes):
-  // the deformation's start, and every vertex's first rotation.
+// Empty (no tree) when there is nothing to deform: no faces, no target, fewer than three matches.
+std::unique_ptr<Prepared> prepare(const Mesh& source, const Mesh& target, const std::vector<int>& map) {
+  const int n = source.num_vertices();
+  if (n == 0 || source.num_faces() == 0 || target.num_vertices() == 0) return nullptr;
+  auto prep = std::make_unique<Prepared>();
+  prep->P = source.V;
+  prep->Q = target.V;
+  const Points& P = prep->P;
+  const Points& Q = prep->Q;
   Eigen::RowVector3d cp = Eigen::RowVector3d::Zero(), cq = Eigen::RowVector3d::Zero();
   int matched = 0;
   for (int v = 0; v < n; ++v)
@@ -140,20 +150,39 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
       cq += Q.row(map[static_cast<std::size_t>(v)]);
       ++matched;
     }
-  if (matched < 3) return result;
+  if (matched < 3) return nullptr;
   cp /= matched;
   cq /= matched;
   Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
   for (int v = 0; v < n; ++v)
     if (map[static_cast<std::size_t>(v)] >= 0)
       cross += (P.row(v) - cp).transpose() * (Q.row(map[static_cast<std::size_t>(v)]) - cq);
-  const Eigen::Matrix3d R0 = nearest_rotation(cross);
-  Points X = ((P.rowwise() - cp) * R0.transpose()).rowwise() + cq;
-  std::vector<Eigen::Matrix3d> R(static_cast<std::size_t>(n), R0);
+  prep->R0 = nearest_rotation(cross);
+  prep->aligned = ((P.rowwise() - cp) * prep->R0.transpose()).rowwise() + cq;
+  prep->nb = arap_neighbourhoods(source);
+  prep->source_faces = vertex_faces(source);
+  prep->target_normals = vertex_normals(target, vertex_faces(target), Q);
+  prep->target_edge = build_edge_graph(target).mean_edge_length();
+  prep->tree = std::make_unique<TargetTree>(3, std::cref(prep->Q), 16);
+  return prep;
+}
+
+// One run of the deformation, from the rigid alignment or (at_map) from the map's images.
+NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::vector<int>& map,
+                         const NonrigidIcpOptions& options, bool at_map) {
+  NonrigidIcpResult result;
+  result.map = map;
+  result.deformed = source.V;  // as it is, should the factorisation fail
+  const int n = source.num_vertices();
+  const Points& P = prep.P;
+  const Points& Q = prep.Q;
+  const TargetTree& tree = *prep.tree;
+  Points X = prep.aligned;
+  std::vector<Eigen::Matrix3d> R(static_cast<std::size_t>(n), prep.R0);
 
   // The global step's matrix, L + lambda I, is the same in every iteration of a level: factored once
   // a level. A vertex without an image is pulled to where it is (no pull at all).
-  Neighbourhoods nb = arap_neighbourhoods(source);
+  Neighbourhoods nb = prep.nb;  // the robust weights change it
   const std::vector<double> base_weights = nb.weights;
   double lambda = 0;
   const double base_mean_degree = nb.degree.mean();
@@ -189,12 +218,8 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
   const int levels = std::max(1, options.levels);
   const double first_weight = options.initial_data_weight > 0 ? options.initial_data_weight : options.data_weight;
 
-  const TargetTree tree(3, std::cref(Q), 16);
-  const VertexFaces source_faces = vertex_faces(source);
-  const Points target_normals = vertex_normals(target, vertex_faces(target), Q);
-  const double target_edge = build_edge_graph(target).mean_edge_length();
-  const double max_distance = options.max_distance_edges * target_edge;
-  const double map_reach = options.map_reach_edges * target_edge;
+  const double max_distance = options.max_distance_edges * prep.target_edge;
+  const double map_reach = options.map_reach_edges * prep.target_edge;
   std::vector<int> image = map;
   Points b(n, 3);
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
@@ -242,11 +267,11 @@ NonrigidIcpResult deform(const Mesh& source, const Mesh& target, const std::vect
       R[static_cast<std::size_t>(v)] = rotation_towards(edge_covariance(v).transpose(), R[static_cast<std::size_t>(v)]);
     });
     // Correspondences: the nearest target vertex that faces the same way, within reach.
-    const Points normals = vertex_normals(source, source_faces, X);
+    const Points normals = vertex_normals(source, prep.source_faces, X);
     for_each_vertex(n, [&](int v) {
       const int m = map[static_cast<std::size_t>(v)];
       auto acceptable = [&](Eigen::Index t, double squared) {
-        return normals.row(v).dot(target_normals.row(t)) >= options.normal_min && std::sqrt(squared) <= max_distance &&
+        return normals.row(v).dot(prep.target_normals.row(t)) >= options.normal_min && std::sqrt(squared) <= max_distance &&
                (map_reach <= 0 || m < 0 || (Q.row(t) - Q.row(m)).norm() <= map_reach);
       };
       // The first acceptable of the 8 nearest; the nearest alone settles most vertices.
@@ -311,10 +336,17 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
     if (t < -1 || t >= target.num_vertices())
       throw InvalidInputError(fmt::format("non-rigid refinement: target vertex {} out of range (the target has {})", t,
                                           target.num_vertices()));
-  if (options.start != NonrigidStart::Both) return deform(source, target, map, options, options.start == NonrigidStart::Map);
+  const std::unique_ptr<Prepared> prep = options.enabled && options.iterations > 0 ? prepare(source, target, map) : nullptr;
+  if (!prep) {
+    NonrigidIcpResult unchanged;
+    unchanged.map = map;
+    unchanged.deformed = source.V;
+    return unchanged;
+  }
+  if (options.start != NonrigidStart::Both) return deform(*prep, source, map, options, options.start == NonrigidStart::Map);
   NonrigidIcpResult rigid, at_map;
-  tbb::parallel_invoke([&] { rigid = deform(source, target, map, options, false); },
-                       [&] { at_map = deform(source, target, map, options, true); });
+  tbb::parallel_invoke([&] { rigid = deform(*prep, source, map, options, false); },
+                       [&] { at_map = deform(*prep, source, map, options, true); });
   // The same objective from two starts: the lower end wins (ties: the rigid start).
   if (at_map.iterations > 0 && at_map.energy < rigid.energy) {
     at_map.started_at_map = true;
