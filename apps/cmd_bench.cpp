@@ -353,7 +353,7 @@ void write_curves(const std::string& prefix, const std::string& title, const std
 void register_bench(CLI::App& app) {
   struct Args {
     std::string set, out, perturb, curves, symmetry;
-    std::vector<std::string> extra, pair_options;
+    std::vector<std::string> extra, pair_options, ablation_rows;
     int limit = 0;
     bool complete = false, ablation = false, isometry = false;
   };
@@ -367,6 +367,12 @@ void register_bench(CLI::App& app) {
   sub->add_option("--perturb", args->perturb, "add noise to every source: tunnels=K,glue=K,seed=S (see `reodesic perturb`)");
   sub->add_option("--curves", args->curves, "write the set's mean error-fraction curve (one per configuration with --ablation) to PREFIX.csv and PREFIX.svg");
   sub->add_flag("--ablation", args->ablation, "the paper's Table 2: every configuration over the set, one summary row each");
+  std::string row_names;
+  for (const auto& [name, words] : ablation_configurations()) row_names += (row_names.empty() ? "" : ", ") + name;
+  sub->add_option("--ablation-rows", args->ablation_rows,
+                  "with --ablation, only these configurations, comma-separated, in the table's order (" + row_names + ")")
+      ->delimiter(',')
+      ->needs("--ablation");
   sub->add_flag("--truth-isometry", args->isometry,
                 "also polish the samples from their true images and from the map's, and print both distortions (in "
                 "mean edge lengths): where the map's is lower, the pair favours the wrong map over the truth");
@@ -400,6 +406,16 @@ void register_bench(CLI::App& app) {
     std::vector<Pair> pairs = read_pairs(dir / "pairs.tsv");
     if (args->limit > 0 && static_cast<int>(pairs.size()) > args->limit) pairs.resize(static_cast<std::size_t>(args->limit));
 
+    // --ablation-rows: each name must be a configuration's (checked before any pair runs).
+    for (const std::string& wanted : args->ablation_rows) {
+      const auto& configs = ablation_configurations();
+      if (std::none_of(configs.begin(), configs.end(), [&](const auto& c) { return c.first == wanted; }))
+        throw InvalidInputError("bench: --ablation-rows: no configuration is called '" + wanted + "' (see --help)");
+    }
+    auto chosen = [&](const std::string& name) {
+      return args->ablation_rows.empty() ||
+             std::find(args->ablation_rows.begin(), args->ablation_rows.end(), name) != args->ablation_rows.end();
+    };
     TargetSymmetry symmetry(args->symmetry);
     TargetSymmetry* sym = symmetry.enabled() ? &symmetry : nullptr;
     if (!args->ablation) {
@@ -419,6 +435,7 @@ void register_bench(CLI::App& app) {
     std::vector<CurveSeries> series;
     std::vector<double> thresholds;
     for (const auto& [name, words] : ablation_configurations()) {
+      if (!chosen(name)) continue;
       const SetSummary summary =
           run_set(dir, pairs, pair_options(args->extra, rules, words, args->complete), noise, false, false, sym);
       const std::string flips = summary.flipped_share < 0 ? std::string()

@@ -113,4 +113,44 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   fs::remove_all(dir);
 }
 
+// --ablation-rows: only the named configurations run, in the table's order, and the rows' figures are
+// those of the same options given after `--`; an unknown name is an error before any pair runs.
+TEST(BenchCommand, AblationRowsRunOnlyTheNamedConfigurations) {
+  const fs::path dir = fs::temp_directory_path() / ("reodesic_bench_rows_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path set = dir / "set", log = dir / "log.txt", csv = dir / "rows.csv", off = dir / "off.csv";
+  ASSERT_EQ(run("demo --resolution 1 --write '" + set.string() + "'", log), 0);
+  ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --ablation --ablation-rows 'non-rigid refinement off,default' --out '" +
+                    csv.string() + "'",
+                log),
+            0);
+  std::vector<std::string> names;
+  {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) names.push_back(line.substr(0, line.find(',')));
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"default", "non-rigid refinement off"}));
+  // The row is the set run with the row's options.
+  ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --out '" + off.string() + "' -- --nonrigid false", log), 0);
+  const auto rows = read_rows(csv), plain = read_rows(off);
+  ASSERT_EQ(plain.size(), 1u);
+  ASSERT_GE(plain.begin()->second.size(), 5u);
+  ASSERT_GE(rows.at("non-rigid refinement off").size(), 2u);
+  std::vector<std::string> header;
+  read_rows(off, &header);
+  const auto d = static_cast<std::size_t>(std::find(header.begin(), header.end(), "d_grd") - header.begin());
+  ASSERT_LT(d, plain.begin()->second.size());
+  EXPECT_NEAR(std::stod(rows.at("non-rigid refinement off")[1]), std::stod(plain.begin()->second[d]), 1e-4);
+  fs::remove(csv);
+  EXPECT_NE(run("bench '" + set.string() + "' --ablation --ablation-rows 'default,no such row' --out '" + csv.string() + "'", log), 0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("no configuration is called 'no such row'"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(csv));
+  fs::remove_all(dir);
+}
+
 }  // namespace
