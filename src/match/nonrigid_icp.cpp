@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <Eigen/Dense>
@@ -221,6 +222,25 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
   const double max_distance = options.max_distance_edges * prep.target_edge;
   const double map_reach = options.map_reach_edges * prep.target_edge;
   std::vector<int> image = map;
+  // The nearest target vertex to v's place, as the k-d tree gives it, bounded by the distance to the
+  // previous iteration's nearest: the places move little from one iteration to the next, so the bound
+  // prunes most of the tree. The same vertex as an unbounded search (ties too: the traversal order is
+  // the query's, and every node that can hold a point at the nearest distance is still visited).
+  std::vector<int> last_nearest(static_cast<std::size_t>(n), -1);
+  auto nearest_one = [&](int v, const double* query, Eigen::Index& index, double& squared) {
+    nanoflann::KNNResultSet<double, Eigen::Index> found(1);
+    found.init(&index, &squared);
+    const int last = last_nearest[static_cast<std::size_t>(v)];
+    if (last >= 0) {
+      double bound = 0;
+      for (int c = 0; c < 3; ++c) bound += (query[c] - Q(last, c)) * (query[c] - Q(last, c));
+      squared = bound * (1 + 1e-9) + std::numeric_limits<double>::min();  // the previous nearest is inside
+    }
+    tree.index->findNeighbors(found, query, nanoflann::SearchParams());
+    if (found.size() == 0 && (last < 0 || tree.index->knnSearch(query, 1, &index, &squared) == 0)) return false;
+    last_nearest[static_cast<std::size_t>(v)] = static_cast<int>(index);
+    return true;
+  };
   Points b(n, 3);
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
     const int level = iteration * levels / options.iterations;
@@ -280,7 +300,7 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
       std::array<double, kNearest> squared{};
       const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
       int t = -1;
-      if (tree.index->knnSearch(query, 1, index.data(), squared.data()) == 1 && acceptable(index[0], squared[0])) {
+      if (nearest_one(v, query, index[0], squared[0]) && acceptable(index[0], squared[0])) {
         t = static_cast<int>(index[0]);
       } else {
         const auto found = tree.index->knnSearch(query, kNearest, index.data(), squared.data());
