@@ -331,15 +331,10 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
   }
   result.iterations = options.iterations;
   result.pulled = static_cast<int>(std::count_if(image.begin(), image.end(), [](int t) { return t >= 0; }));
-  // The map: each matched vertex's nearest target vertex to its deformed place.
-  for_each_vertex(n, [&](int v) {
-    if (map[static_cast<std::size_t>(v)] < 0) return;
-    Eigen::Index index = 0;
-    double squared = 0;
-    const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
-    tree.index->knnSearch(query, 1, &index, &squared);
-    result.map[static_cast<std::size_t>(v)] = static_cast<int>(index);
-  });
+  // The map: each matched vertex's nearest target vertex to its deformed place. The last iteration's
+  // correspondence step searched it already, at these very places (X does not move after it).
+  for (int v = 0; v < n; ++v)
+    if (map[static_cast<std::size_t>(v)] >= 0) result.map[static_cast<std::size_t>(v)] = last_nearest[static_cast<std::size_t>(v)];
   for (int v = 0; v < n; ++v) result.moved += result.map[static_cast<std::size_t>(v)] != map[static_cast<std::size_t>(v)];
   result.deformed = X;
   return result;

@@ -135,12 +135,11 @@ TEST(BenchCommand, AblationRowsRunOnlyTheNamedConfigurations) {
   EXPECT_EQ(names, (std::vector<std::string>{"default", "non-rigid refinement off"}));
   // The row is the set run with the row's options.
   ASSERT_EQ(run("bench '" + set.string() + "' --limit 1 --out '" + off.string() + "' -- --nonrigid false", log), 0);
-  const auto rows = read_rows(csv), plain = read_rows(off);
+  std::vector<std::string> header;
+  const auto rows = read_rows(csv), plain = read_rows(off, &header);
   ASSERT_EQ(plain.size(), 1u);
   ASSERT_GE(plain.begin()->second.size(), 5u);
   ASSERT_GE(rows.at("non-rigid refinement off").size(), 2u);
-  std::vector<std::string> header;
-  read_rows(off, &header);
   const auto d = static_cast<std::size_t>(std::find(header.begin(), header.end(), "d_grd") - header.begin());
   ASSERT_LT(d, plain.begin()->second.size());
   EXPECT_NEAR(std::stod(rows.at("non-rigid refinement off")[1]), std::stod(plain.begin()->second[d]), 1e-4);
