@@ -326,6 +326,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"HKS prior off", {"--hks-prior", "0"}},
       {"fine anchors off", {"--fine-anchors", "0"}},
       {"non-rigid refinement off", {"--nonrigid", "false"}},
+      {"non-rigid one-sided", {"--nonrigid-reverse", "0"}},
   };
   return configs;
 }

@@ -925,6 +925,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"nonrigid_weight", o.nonrigid.data_weight},
       {"nonrigid_start", o.nonrigid.start == NonrigidStart::Both ? "both" : o.nonrigid.start == NonrigidStart::Map ? "map" : "rigid"},
       {"nonrigid_robust", o.nonrigid.robust_strain},
+      {"nonrigid_reverse", o.nonrigid.reverse_weight},
       {"nonrigid_robust_under_noise", o.nonrigid_robust_strain_under_noise},
       {"hks_prior", o.hks_prior},
       {"hks_prior_under_noise", o.hks_prior_under_noise},

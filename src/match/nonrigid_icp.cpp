@@ -241,6 +241,13 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
     last_nearest[static_cast<std::size_t>(v)] = static_cast<int>(index);
     return true;
   };
+  // The two-sided term (options.reverse_weight > 0): per source vertex, the sum and count of the target
+  // vertices whose nearest deformed source vertex it was in the last correspondence step.
+  const bool two_sided = options.reverse_weight > 0;
+  const int target_n = static_cast<int>(Q.rows());
+  Points reverse_sum = Points::Zero(two_sided ? n : 0, 3);
+  std::vector<int> reverse_count(two_sided ? static_cast<std::size_t>(n) : 0, 0);
+  std::vector<int> chosen(two_sided ? static_cast<std::size_t>(target_n) : 0, -1);
   Points b(n, 3);
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
     const int level = iteration * levels / options.iterations;
@@ -278,7 +285,13 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
                    .transpose();
       }
       const int t = image[static_cast<std::size_t>(v)];
-      row += lambda * (t >= 0 ? Eigen::RowVector3d(Q.row(t)) : Eigen::RowVector3d(X.row(v)));
+      Eigen::RowVector3d pull = t >= 0 ? Eigen::RowVector3d(Q.row(t)) : Eigen::RowVector3d(X.row(v));
+      if (two_sided && reverse_count[static_cast<std::size_t>(v)] > 0) {
+        const double own = t >= 0 ? 1.0 : 0.0;
+        pull = (own * pull + options.reverse_weight * reverse_sum.row(v)) /
+               (own + options.reverse_weight * reverse_count[static_cast<std::size_t>(v)]);
+      }
+      row += lambda * pull;
       b.row(v) = row;
     });
     X = solver.solve(b);
@@ -313,6 +326,40 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
       if (t < 0 && options.fallback_to_map) t = m;
       image[static_cast<std::size_t>(v)] = t;
     });
+    // The target's side: each target vertex's nearest deformed source vertex that faces the same way,
+    // within reach; gathered in target order (deterministic).
+    if (two_sided) {
+      const TargetTree placed(3, std::cref(X), 16);
+      for_each_vertex(target_n, [&](int w) {
+        constexpr int kNearest = 8;
+        std::array<Eigen::Index, kNearest> index{};
+        std::array<double, kNearest> squared{};
+        const double query[3] = {Q(w, 0), Q(w, 1), Q(w, 2)};
+        auto acceptable = [&](Eigen::Index s, double squared_distance) {
+          return std::sqrt(squared_distance) <= max_distance && normals.row(s).dot(prep.target_normals.row(w)) >= options.normal_min;
+        };
+        int s = -1;
+        // The nearest alone first, as above; the 8 nearest only when it does not do.
+        if (placed.index->knnSearch(query, 1, index.data(), squared.data()) == 1 && acceptable(index[0], squared[0])) {
+          s = static_cast<int>(index[0]);
+        } else {
+          const auto found = placed.index->knnSearch(query, kNearest, index.data(), squared.data());
+          for (std::size_t k = 0; k < found; ++k)
+            if (acceptable(index[k], squared[k])) {
+              s = static_cast<int>(index[k]);
+              break;
+            }
+        }
+        chosen[static_cast<std::size_t>(w)] = s;
+      });
+      reverse_sum.setZero();
+      std::fill(reverse_count.begin(), reverse_count.end(), 0);
+      for (int w = 0; w < target_n; ++w)
+        if (const int s = chosen[static_cast<std::size_t>(w)]; s >= 0) {
+          reverse_sum.row(s) += Q.row(w);
+          ++reverse_count[static_cast<std::size_t>(s)];
+        }
+    }
   }
   // The objective at the end: the ARAP energy plus the pulls, a vertex without an image costing as
   // much as one at the reach.

@@ -100,6 +100,40 @@ TEST(NonrigidIcp, UnderNoiseRobustWeightsLetATunnelsTubeStretch) {
   EXPECT_LT(robust, 0.5 * rigid) << "at full weight " << rigid << ", robust " << robust;
 }
 
+TEST(NonrigidIcp, TwoSidedTheTargetsEndsHoldAStretchedPartInPlace) {
+  // The target is the figure with its arms stretched by 15 % along their length beyond the shoulders,
+  // as SCAPE's poses stretch the skin; started at the truth (the identity). As rigid as possible, the
+  // source's arms keep their length, and one-sided the nearest points let them slide inwards along
+  // the target's arms (every vertex still lies near the surface). The target's side pulls the hands
+  // back out over the target's hands: the hands' images come nearer the truth (1.58 -> 1.12 edges
+  // when written). Half the stretch must stay somewhere: the arm is as rigid as before.
+  const Mesh source = articulated_figure({.resolution = 1});
+  Mesh target = source;
+  const double shoulder = 0.25;
+  for (int v = 0; v < target.num_vertices(); ++v) {
+    const double x = target.V(v, 0);
+    if (std::abs(x) > shoulder) target.V(v, 0) = std::copysign(shoulder + 1.15 * (std::abs(x) - shoulder), x);
+  }
+  const int n = source.num_vertices();
+  std::vector<int> truth(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
+  // The hands: the vertices farthest out along x.
+  const double reach = source.V.col(0).cwiseAbs().maxCoeff();
+  auto hands_error = [&](const std::vector<int>& map) {
+    std::vector<int> hands(static_cast<std::size_t>(n), -1);
+    for (int v = 0; v < n; ++v)
+      if (std::abs(source.V(v, 0)) > 0.85 * reach) hands[static_cast<std::size_t>(v)] = map[static_cast<std::size_t>(v)];
+    return mean_error(target, hands, truth);
+  };
+  const NonrigidIcpResult one_sided = nonrigid_icp(source, target, truth, {.reverse_weight = 0});
+  const NonrigidIcpResult two_sided = nonrigid_icp(source, target, truth, {.reverse_weight = 1.0});
+  const double one = hands_error(one_sided.map), two = hands_error(two_sided.map);
+  EXPECT_GT(one, 1.0);
+  EXPECT_LT(two, 0.8 * one) << "one-sided " << one << ", two-sided " << two;
+  EXPECT_LT(mean_error(target, two_sided.map, truth), mean_error(target, one_sided.map, truth));
+  EXPECT_TRUE(two_sided.deformed.allFinite());
+}
+
 TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});

@@ -54,6 +54,15 @@ struct NonrigidIcpOptions {
   // topology differs (MatchOptions::nonrigid_robust_strain_under_noise); on SCAPE's five hardest
   // clean pairs and FAUST 0.5 gave 2.47 / 1.16 against 2.45 / 1.19.
   double robust_strain = 0;
+  // > 0: a two-sided data term. Each iteration every target vertex also finds its nearest deformed
+  // source vertex (normal and reach as above), and each source vertex is pulled to the mean of its own
+  // image and, weighted by this, the target vertices that chose it (the weight lambda stays, so the
+  // matrix does too). One-sided, a part that the target's pose stretches may slide along the target's
+  // surface, every vertex still on it; the target's side pulls the part's ends back over the target's
+  // ends. 0 / 1 / 2 on SCAPE's six hardest pairs: 2.81 / 2.43 / 2.42; over the sets at 1, SCAPE 2.50 ->
+  // 2.20, FAUST 1.19 -> 1.05, TOSCA 3.32 -> 2.91, SHREC'19 2.83 -> 2.66 (NOTES.md section 62). About
+  // a third more time for the stage.
+  double reverse_weight = 1;
 };
 
 struct NonrigidIcpResult {
