@@ -121,6 +121,19 @@ Points vertex_normals(const Mesh& mesh, const VertexFaces& vf, const Points& X) 
 
 using TargetTree = nanoflann::KDTreeEigenMatrixAdaptor<Points, 3, nanoflann::metric_L2_Simple>;
 
+// The first of the 8 points of `tree` nearest `query` that `acceptable(index, squared distance)`
+// takes, or -1: the correspondence steps' fallback when the nearest point alone does not do.
+template <typename Acceptable>
+int first_acceptable_of_nearest(const TargetTree& tree, const double* query, Acceptable acceptable) {
+  constexpr int kNearest = 8;
+  std::array<Eigen::Index, kNearest> index{};
+  std::array<double, kNearest> squared{};
+  const auto found = tree.index->knnSearch(query, kNearest, index.data(), squared.data());
+  for (std::size_t k = 0; k < found; ++k)
+    if (acceptable(index[k], squared[k])) return static_cast<int>(index[k]);
+  return -1;
+}
+
 // What both starts share: the source's edge weights, the target's k-d tree and normals, and the rigid
 // motion that best carries the matched source vertices onto their images (Procrustes).
 struct Prepared {
@@ -308,21 +321,12 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
                (map_reach <= 0 || m < 0 || (Q.row(t) - Q.row(m)).norm() <= map_reach);
       };
       // The first acceptable of the 8 nearest; the nearest alone settles most vertices.
-      constexpr int kNearest = 8;
-      std::array<Eigen::Index, kNearest> index{};
-      std::array<double, kNearest> squared{};
       const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
-      int t = -1;
-      if (nearest_one(v, query, index[0], squared[0]) && acceptable(index[0], squared[0])) {
-        t = static_cast<int>(index[0]);
-      } else {
-        const auto found = tree.index->knnSearch(query, kNearest, index.data(), squared.data());
-        for (std::size_t k = 0; k < found; ++k)
-          if (acceptable(index[k], squared[k])) {
-            t = static_cast<int>(index[k]);
-            break;
-          }
-      }
+      Eigen::Index nearest = 0;
+      double squared = 0;
+      int t = nearest_one(v, query, nearest, squared) && acceptable(nearest, squared)
+                  ? static_cast<int>(nearest)
+                  : first_acceptable_of_nearest(tree, query, acceptable);
       if (t < 0 && options.fallback_to_map) t = m;
       image[static_cast<std::size_t>(v)] = t;
     });
@@ -331,26 +335,16 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
     if (two_sided) {
       const TargetTree placed(3, std::cref(X), 16);
       for_each_vertex(target_n, [&](int w) {
-        constexpr int kNearest = 8;
-        std::array<Eigen::Index, kNearest> index{};
-        std::array<double, kNearest> squared{};
         const double query[3] = {Q(w, 0), Q(w, 1), Q(w, 2)};
         auto acceptable = [&](Eigen::Index s, double squared_distance) {
           return std::sqrt(squared_distance) <= max_distance && normals.row(s).dot(prep.target_normals.row(w)) >= options.normal_min;
         };
-        int s = -1;
         // The nearest alone first, as above; the 8 nearest only when it does not do.
-        if (placed.index->knnSearch(query, 1, index.data(), squared.data()) == 1 && acceptable(index[0], squared[0])) {
-          s = static_cast<int>(index[0]);
-        } else {
-          const auto found = placed.index->knnSearch(query, kNearest, index.data(), squared.data());
-          for (std::size_t k = 0; k < found; ++k)
-            if (acceptable(index[k], squared[k])) {
-              s = static_cast<int>(index[k]);
-              break;
-            }
-        }
-        chosen[static_cast<std::size_t>(w)] = s;
+        Eigen::Index nearest = 0;
+        double squared = 0;
+        chosen[static_cast<std::size_t>(w)] = placed.index->knnSearch(query, 1, &nearest, &squared) == 1 && acceptable(nearest, squared)
+                                                 ? static_cast<int>(nearest)
+                                                 : first_acceptable_of_nearest(placed, query, acceptable);
       });
       reverse_sum.setZero();
       std::fill(reverse_count.begin(), reverse_count.end(), 0);
