@@ -926,6 +926,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"nonrigid_start", o.nonrigid.start == NonrigidStart::Both ? "both" : o.nonrigid.start == NonrigidStart::Map ? "map" : "rigid"},
       {"nonrigid_robust", o.nonrigid.robust_strain},
       {"nonrigid_reverse", o.nonrigid.reverse_weight},
+      {"nonrigid_reverse_reach", o.nonrigid.reverse_reach_edges},
       {"nonrigid_robust_under_noise", o.nonrigid_robust_strain_under_noise},
       {"hks_prior", o.hks_prior},
       {"hks_prior_under_noise", o.hks_prior_under_noise},

@@ -257,6 +257,7 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
   // The two-sided term (options.reverse_weight > 0): per source vertex, the sum and count of the target
   // vertices whose nearest deformed source vertex it was in the last correspondence step.
   const bool two_sided = options.reverse_weight > 0;
+  const double reverse_reach = options.reverse_reach_edges * prep.target_edge;
   const int target_n = static_cast<int>(Q.rows());
   Points reverse_sum = Points::Zero(two_sided ? n : 0, 3);
   std::vector<int> reverse_count(two_sided ? static_cast<std::size_t>(n) : 0, 0);
@@ -337,7 +338,7 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
       for_each_vertex(target_n, [&](int w) {
         const double query[3] = {Q(w, 0), Q(w, 1), Q(w, 2)};
         auto acceptable = [&](Eigen::Index s, double squared_distance) {
-          return std::sqrt(squared_distance) <= max_distance && normals.row(s).dot(prep.target_normals.row(w)) >= options.normal_min;
+          return std::sqrt(squared_distance) <= reverse_reach && normals.row(s).dot(prep.target_normals.row(w)) >= options.normal_min;
         };
         // The nearest alone first, as above; the 8 nearest only when it does not do.
         Eigen::Index nearest = 0;

@@ -106,7 +106,7 @@ TEST(NonrigidIcp, TwoSidedTheTargetsEndsHoldAStretchedPartInPlace) {
   // source's arms keep their length, and one-sided the nearest points let them slide inwards along
   // the target's arms (every vertex still lies near the surface). The target's side pulls the hands
   // back out over the target's hands: the hands' images come nearer the truth (1.58 -> 1.12 edges
-  // when written). Half the stretch must stay somewhere: the arm is as rigid as before.
+  // when written, at a reach of 4 edges). Half the stretch must stay somewhere: the arm is as rigid as before.
   const Mesh source = articulated_figure({.resolution = 1});
   Mesh target = source;
   const double shoulder = 0.25;

@@ -63,6 +63,12 @@ struct NonrigidIcpOptions {
   // 2.20, FAUST 1.19 -> 1.05, TOSCA 3.32 -> 2.91, SHREC'19 2.83 -> 2.66 (NOTES.md section 62). About
   // a third more time for the stage.
   double reverse_weight = 1;
+  // The target's side: the farthest deformed source vertex a target vertex may pull, in target mean
+  // edge lengths (the source's side has max_distance_edges). 2 / 4 / 8 / 16 on SCAPE's six hardest
+  // pairs: 2.60 / 2.43 / 2.36 / 2.36. At 8 over the sets SCAPE 2.20 -> 2.12, TOPKIDS 12.47 -> 12.31,
+  // shortcut 1.84 -> 1.82, SCAPE with tunnels (three draws) 11.38 -> 11.28; SHREC'19 2.66 -> 2.68,
+  // FAUST and TOSCA level (NOTES.md section 62).
+  double reverse_reach_edges = 8.0;
 };
 
 struct NonrigidIcpResult {
