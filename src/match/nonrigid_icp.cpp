@@ -332,8 +332,9 @@ NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::ve
       image[static_cast<std::size_t>(v)] = t;
     });
     // The target's side: each target vertex's nearest deformed source vertex that faces the same way,
-    // within reach; gathered in target order (deterministic).
-    if (two_sided) {
+    // within reach; gathered in target order (deterministic). Its pulls act in the next global step,
+    // so the last iteration has no use for them.
+    if (two_sided && iteration + 1 < options.iterations) {
       const TargetTree placed(3, std::cref(X), 16);
       for_each_vertex(target_n, [&](int w) {
         const double query[3] = {Q(w, 0), Q(w, 1), Q(w, 2)};

@@ -55,7 +55,7 @@ struct NonrigidIcpOptions {
   // clean pairs and FAUST 0.5 gave 2.47 / 1.16 against 2.45 / 1.19.
   double robust_strain = 0;
   // > 0: a two-sided data term. Each iteration every target vertex also finds its nearest deformed
-  // source vertex (normal and reach as above), and each source vertex is pulled to the mean of its own
+  // source vertex (normal as above, reach reverse_reach_edges), and each source vertex is pulled to the mean of its own
   // image and, weighted by this, the target vertices that chose it (the weight lambda stays, so the
   // matrix does too). One-sided, a part that the target's pose stretches may slide along the target's
   // surface, every vertex still on it; the target's side pulls the part's ends back over the target's
