@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <queue>
 #include <tuple>
 
 #include <fmt/core.h>
@@ -15,6 +16,7 @@
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/chirality.h"
 #include "reodesic/match/selection.h"
@@ -817,11 +819,113 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
 }
 
 // Sample pairs from welded indices back to the input's (each welded vertex: its lowest input vertex).
-void to_input_indices(SparseMap& map, const WeldedMesh& source, const WeldedMesh& target) {
-  for (VertexMatch& m : map) {
-    m.source = source.representative[static_cast<std::size_t>(m.source)];
-    m.target = target.representative[static_cast<std::size_t>(m.target)];
+// Every vertex index of the result's sample-level maps through `source` and `target` (per inner
+// vertex: the outer vertex it stands for; empty: the same index).
+void to_outer_indices(MatchResult& r, const std::vector<int>& source, const std::vector<int>& target) {
+  auto remap = [&](SparseMap& map) {
+    for (VertexMatch& m : map) {
+      if (!source.empty()) m.source = source[static_cast<std::size_t>(m.source)];
+      if (!target.empty()) m.target = target[static_cast<std::size_t>(m.target)];
+    }
+  };
+  for (ScoredMap& b : r.brute) remap(b.map);
+  for (ScoredMap& b : r.brute_geodesic) remap(b.map);
+  remap(r.sparse.map);
+  remap(r.sparse.triplet);
+  for (SparseResult& x : r.sparse_candidates) {
+    remap(x.map);
+    remap(x.triplet);
   }
+  remap(r.refined.map);
+  remap(r.refined.robust);
+  remap(r.dense_triplet);
+  remap(r.anchors);
+  remap(r.polished.map);
+  remap(r.fine.map);
+  for (SelectionCandidate& c : r.selection) remap(c.polished);
+}
+
+// Stage 0 (handles.h): where one shape has more handles than the other, the excess is cut off it and
+// capped; the pipeline runs on the cut shape, and the result is reported in the input's indices (the
+// cut shape keeps the input's vertices first; its copies and cap centres are dropped from the map
+// where they are sources, and stand for their input vertex where they are targets).
+MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions& options) {
+  if (!options.cut_handles) return match_welded(source, target, options);
+  const MeshInfo info_s = mesh_info(source), info_t = mesh_info(target);
+  const int handles2_s = 2 * info_s.connected_components - info_s.euler_characteristic - info_s.boundary_loops;
+  const int handles2_t = 2 * info_t.connected_components - info_t.euler_characteristic - info_t.boundary_loops;
+  const int excess = std::abs(handles2_s - handles2_t) / 2;
+  if (excess < 1) return match_welded(source, target, options);
+  const bool source_side = handles2_s > handles2_t;
+  const Mesh& noisy = source_side ? source : target;
+  const auto t0 = Clock::now();
+  // The cuts are kept when they bring the noisy shape's spectrum, which an isometry keeps, near the
+  // other shape's (unit_area_eigenvalues, handles.h): then the handles were what set the two apart.
+  HandleCut cut = cut_handles(noisy, excess, options.handle_cut);
+  const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
+  const double before = spectral_distance(unit_area_eigenvalues(noisy, options.handle_spectral_eigenvalues), clean);
+  const double after = cut.loop_lengths.empty() ? before : spectral_distance(unit_area_eigenvalues(cut.mesh, options.handle_spectral_eigenvalues), clean);
+  const bool kept = !cut.loop_lengths.empty() &&
+                    (options.handle_spectral_gain <= 0 || (after <= options.handle_spectral_distance && after <= (1 - options.handle_spectral_gain) * before));
+  const double seconds = since(t0);
+  if (options.progress)
+    options.progress(fmt::format("handles: {} of {} cut off {}{}{}, spectral distance {:.3f} -> {:.3f}{} ({:.2f} s)", cut.loop_lengths.size(),
+                                 excess, source_side ? options.source_name : options.target_name,
+                                 cut.loop_lengths.empty() ? "" : fmt::format(" (loops of {:.1f} mean edges)", fmt::join(cut.loop_lengths, ", ")),
+                                 cut.loop_lengths.empty() || !options.handle_cut.cap ? "" : ", capped", before, after,
+                                 kept ? "" : ": not kept, the shapes stay as they are", seconds));
+  if (!kept) {
+    MatchResult r = match_welded(source, target, options);
+    r.handle_spectral = {before, after};
+    r.times.handles = seconds;
+    r.times.total += seconds;
+    return r;
+  }
+  MatchResult r = source_side ? match_welded(cut.mesh, target, options) : match_welded(source, cut.mesh, options);
+  if (source_side) {
+    to_outer_indices(r, cut.original, {});
+    r.map.resize(static_cast<std::size_t>(source.num_vertices()));
+    r.dense.map.resize(static_cast<std::size_t>(source.num_vertices()));
+    if (options.dense.complete) {
+      // The vertices that went with a tube's mouth take the image of their nearest matched vertex.
+      const EdgeGraph graph = build_edge_graph(source);
+      std::vector<double> d(r.map.size(), std::numeric_limits<double>::infinity());
+      using Item = std::pair<double, int>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+      for (std::size_t v = 0; v < r.map.size(); ++v)
+        if (r.map[v] >= 0) {
+          d[v] = 0;
+          heap.push({0.0, static_cast<int>(v)});
+        }
+      while (!heap.empty()) {
+        const auto [du, u] = heap.top();
+        heap.pop();
+        if (du > d[static_cast<std::size_t>(u)]) continue;
+        for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+          const int w = graph.neighbors[static_cast<std::size_t>(e)];
+          if (du + graph.lengths[static_cast<std::size_t>(e)] < d[static_cast<std::size_t>(w)]) {
+            d[static_cast<std::size_t>(w)] = du + graph.lengths[static_cast<std::size_t>(e)];
+            r.map[static_cast<std::size_t>(w)] = r.map[static_cast<std::size_t>(u)];
+            heap.push({d[static_cast<std::size_t>(w)], w});
+          }
+        }
+      }
+    }
+  } else {
+    to_outer_indices(r, {}, cut.original);
+    for (std::vector<int>* map : {&r.map, &r.dense.map})
+      for (int& t : *map)
+        if (t >= 0) t = cut.original[static_cast<std::size_t>(t)];
+  }
+  r.dense.unmatched = static_cast<int>(std::count(r.map.begin(), r.map.end(), -1));
+  r.source_vertices = source.num_vertices();
+  r.target_vertices = target.num_vertices();
+  r.handles_side = source_side ? 1 : -1;
+  r.handle_loops = cut.loop_lengths;
+  r.handle_spectral = {before, after};
+  r.times.handles = seconds;
+  r.times.total += seconds;
+  return r;
 }
 }  // namespace
 
@@ -829,7 +933,7 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
   // Seams (one position, several vertex indices) would be cuts for every geodesic: matched welded,
   // reported in the input's indices. Without coincident vertices the meshes are used as they are.
   const WeldedMesh ws = weld_coincident(source), wt = weld_coincident(target);
-  if (ws.merged == 0 && wt.merged == 0) return match_welded(source, target, options);
+  if (ws.merged == 0 && wt.merged == 0) return match_cut(source, target, options);
   for (const auto& [in, welded, name] : {std::tie(source, ws, options.source_name), std::tie(target, wt, options.target_name)})
     if (in.num_faces() > 0 && welded.mesh.num_faces() == 0)
       throw InvalidInputError(fmt::format("{}: no faces left once its coincident vertices are joined ({} vertices became {})",
@@ -838,20 +942,8 @@ MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& op
     options.progress(fmt::format("welded coincident vertices: {} of {} in {}, {} of {} in {}", ws.merged,
                                  source.num_vertices(), options.source_name, wt.merged, target.num_vertices(),
                                  options.target_name));
-  MatchResult r = match_welded(ws.mesh, wt.mesh, options);
-  for (ScoredMap& b : r.brute) to_input_indices(b.map, ws, wt);
-  for (ScoredMap& b : r.brute_geodesic) to_input_indices(b.map, ws, wt);
-  to_input_indices(r.sparse.map, ws, wt);
-  to_input_indices(r.sparse.triplet, ws, wt);
-  for (SparseResult& x : r.sparse_candidates) {
-    to_input_indices(x.map, ws, wt);
-    to_input_indices(x.triplet, ws, wt);
-  }
-  to_input_indices(r.refined.map, ws, wt);
-  to_input_indices(r.refined.robust, ws, wt);
-  to_input_indices(r.dense_triplet, ws, wt);
-  to_input_indices(r.anchors, ws, wt);
-  to_input_indices(r.polished.map, ws, wt);
+  MatchResult r = match_cut(ws.mesh, wt.mesh, options);
+  to_outer_indices(r, ws.representative, wt.representative);
   // Every input vertex takes its welded vertex's image (a seam's copies map alike).
   auto to_input = [&](const std::vector<int>& welded) {
     std::vector<int> map(static_cast<std::size_t>(source.num_vertices()), -1);
@@ -1031,7 +1123,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"trusted_twin", r.trusted_twin},
                 {"extremity_rigidity", r.extremity_rigidity},
                 {"nonrigid_moved", r.nonrigid_moved}};
-  j["times"] = {{"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
+  j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
+                  {"loop_lengths_edges", r.handle_loops},
+                  {"spectral_distance", r.handle_spectral}};
+  j["times"] = {{"handles", r.times.handles}, {"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense}, {"nonrigid", r.times.nonrigid},
                 {"total", r.times.total}};

@@ -933,18 +933,22 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
 // truth (2.54 against 3.38 edges). With the pairs that are longer on the clean shape costing nothing
 // (a shortcut only shortens), the samples settle 2.4 edges off, and the dense map ignores the anchors
 // the tunnels shortened: 3.64, as on the clean pair (3.75; NOTES.md section 46).
+// (Stage 0 cuts these tunnels off; the shortcut stages serve the noise it leaves, so they are tested
+// with it off.)
 TEST(Matcher, RealTunnelledScapePairNeedsTheShortcutStages) {
   auto p = real_pair("scape", "mesh001", "mesh002", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/scape";
   const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
   const auto truth = compose_truth(noisy.truth, p->truth);
-  const MatchResult r = match(noisy.mesh, p->target, {});
+  MatchOptions uncut;
+  uncut.cut_handles = false;
+  const MatchResult r = match(noisy.mesh, p->target, uncut);
   EXPECT_EQ(r.shortcut_side, 1);
   EXPECT_GT(r.dense.shortcut_pairs, 0);
   const EvalResult e = evaluate_map(p->target, r.map, truth);
   EXPECT_LT(e.d_grd, 5.0);
   EXPECT_LT(e.unmatched_share, 0.05);
-  MatchOptions off;
+  MatchOptions off = uncut;
   off.shortcuts_under_noise = false;
   const MatchResult f = match(noisy.mesh, p->target, off);
   EXPECT_EQ(f.shortcut_side, 0);
@@ -968,15 +972,52 @@ TEST(Matcher, RealTunnelledScapeSourceNeedsTheTubesPassedOver) {
     for (const VertexMatch& m : r.brute.front().map) n += m.source >= original;
     return n;
   };
-  const MatchResult r = match(noisy.mesh, p->target, {});
+  MatchOptions uncut;  // (stage 0 would cut the tubes off)
+  uncut.cut_handles = false;
+  const MatchResult r = match(noisy.mesh, p->target, uncut);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
   EXPECT_EQ(on_tubes(r), 0);
   EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 10.0);
-  MatchOptions plain;
+  MatchOptions plain = uncut;
   plain.shape.extremity_tip_radius = 0;
   const MatchResult f = match(noisy.mesh, p->target, plain);
   EXPECT_EQ(on_tubes(f), 2);
   EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 40.0);
+}
+
+// Stage 0 on SCAPE mesh005 with three tunnels (seed 1) against mesh006: every handle of the noisy
+// shape is cut round its tube, the tubes go, and the pair is matched as a clean one (the Euler
+// characteristics agree again): D_grd 1.80 against 2.09 on the clean pair. Uncut, the brute force has
+// no right extremity map among its candidates and the map is the body turned round (49.6; NOTES.md
+// section 63). The map stays in the input's indices: the tube's vertices and those that went with
+// its mouths are unmatched.
+TEST(Matcher, RealTunnelledScapePairIsMatchedOnceItsHandlesAreCut) {
+  auto p = real_pair("scape", "mesh005", "mesh006", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  EXPECT_EQ(r.handles_side, 1);
+  ASSERT_EQ(r.handle_loops.size(), 3u);
+  ASSERT_EQ(r.handle_spectral.size(), 2u);
+  EXPECT_LT(r.handle_spectral[1], 0.5 * r.handle_spectral[0]);
+  EXPECT_EQ(r.shortcut_side, 0);  // homeomorphic now: no shortcut stages
+  ASSERT_EQ(r.map.size(), static_cast<std::size_t>(noisy.mesh.num_vertices()));
+  for (int t : r.map) ASSERT_LT(t, p->target.num_vertices());
+  for (const VertexMatch& m : r.polished.map) ASSERT_LT(m.source, noisy.mesh.num_vertices());
+  const EvalResult e = evaluate_map(p->target, r.map, truth);
+  EXPECT_LT(e.d_grd, 3.0);
+  EXPECT_LT(e.unmatched_share, 0.2);
+  const auto report = match_report(r, {});
+  EXPECT_EQ(report.at("handles").at("cut_side"), "source");
+  MatchOptions uncut;
+  uncut.cut_handles = false;
+  EXPECT_GT(evaluate_map(p->target, match(noisy.mesh, p->target, uncut).map, truth).d_grd, 30.0);
+  // --complete: the vertices that went with the mouths take their nearest matched vertex's image.
+  MatchOptions complete;
+  complete.dense.complete = true;
+  const MatchResult c = match(noisy.mesh, p->target, complete);
+  EXPECT_LT(evaluate_map(p->target, c.map, truth).unmatched_share, 0.001);
 }
 
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,

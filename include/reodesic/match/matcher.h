@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "reodesic/core/mesh.h"
+#include "reodesic/geometry/handles.h"
 #include "reodesic/match/brute_force.h"
 #include "reodesic/match/dense_map.h"
 #include "reodesic/match/nonrigid_icp.h"
@@ -291,6 +292,21 @@ struct MatchOptions {
   // target as rigidly as possible, each matched vertex then taking the target vertex nearest its
   // deformed place.
   NonrigidIcpOptions nonrigid;
+  // Stage 0 (not in the paper, handles.h): where one shape has more handles than the other (2C - chi
+  // - B, twice the genus), the excess is cut off that shape before anything else: a short loop round
+  // each handle (a tunnel's tube, a glued contact's neck) cut and both sides capped, so that the two
+  // shapes are homeomorphic again and no geodesic takes the shortcut. The map is reported in the
+  // input's indices. SCAPE with 3 tunnels (three draws) 11.28 -> ... mean D_grd (NOTES.md section 63).
+  bool cut_handles = true;
+  HandleCutOptions handle_cut;
+  // The cuts are kept only when they bring the spectral distance (handles.h: the mean |log ratio| of
+  // the first handle_spectral_eigenvalues Laplacian eigenvalues at unit area) of the two shapes to at
+  // most handle_spectral_distance and at least this share nearer (0: always kept). SCAPE with 3
+  // tunnels, all 27 noisy sources: 0.08-0.24 -> 0.02-0.10, at least 40 % nearer; TOPKIDS, the 10 kids
+  // with handles: 0.09-0.66 -> 0.07-0.51, kid14 44 % nearer but still at 0.34 (NOTES.md section 63).
+  double handle_spectral_gain = 0.3;
+  double handle_spectral_distance = 0.15;
+  int handle_spectral_eigenvalues = 10;
   // Where the Euler characteristics differ, stage 6 weighs each edge of the source down by its strain
   // (NonrigidIcpOptions::robust_strain): a tunnel's tube must stretch from one part to the other, and
   // at full weight it pulls the two together. SCAPE with 3 tunnels (seed 1), its 8 right pairs: 4.80 ->
@@ -307,8 +323,9 @@ struct MatchOptions {
 // Seconds per stage (Section 4.10). `selection`: the flip check and the polishing of every finalist and
 // twin (stage 5); `fine`: stage 5g's fine anchors; `dense`: the winner's other polishings and the dense
 // map (4.7), which the paper's "dense" holds together with its selection; `nonrigid`: stage 6.
+// `handles`: stage 0's cuts (0 where none ran).
 struct StageTimes {
-  double laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, nonrigid = 0, total = 0;
+  double handles = 0, laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, nonrigid = 0, total = 0;
 };
 
 // One candidate of the selection (stage 5): a refined finalist's dense map or its reflected or trusted
@@ -353,6 +370,9 @@ struct MatchResult {
   int mirror_folds = 0;                 // mirror folds undone (polish.h)
   bool hks_prior_on = false;            // stage 5f ran (MatchOptions::hks_prior)
   PolishResult fine;                    // stage 5g's fine anchors, polished (empty when it did not run)
+  int handles_side = 0;                 // stage 0: +1 / -1 the source's / target's handles were cut; 0: none
+  std::vector<double> handle_loops;     // stage 0: each cut loop's length, in that shape's mean edge lengths
+  std::vector<double> handle_spectral;  // stage 0: the spectral distance before and after the cuts (kept or not)
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;                    // stage 4.7's dense map (before stage 6) and its statistics
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed

@@ -1,0 +1,408 @@
+// Stage 0: short non-separating cycles cut and capped (handles.h).
+#include "reodesic/geometry/handles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <queue>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <tbb/parallel_for.h>
+
+#include "reodesic/geodesic/dijkstra.h"
+#include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/core/errors.h"
+#include "reodesic/geometry/edge_faces.h"
+#include "reodesic/geometry/normalize.h"
+#include "reodesic/sampling/farthest_point.h"
+#include "reodesic/spectral/laplacian.h"
+#include "reodesic/spectral/spectrum.h"
+
+namespace reodesic {
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    parent[static_cast<std::size_t>(a)] = b;
+    return true;
+  }
+};
+
+// The surface as the cycle search sees it: every undirected edge with its length and its two dual
+// nodes (the faces on either side; a boundary edge's outer node is its boundary loop, so that each
+// boundary counts as a closed cap), and the vertices no cycle may pass.
+struct Surface {
+  struct Edge {
+    int a, b;
+    double length;
+    int dual[2];  // -1: a non-manifold edge, in no loop of the dual
+  };
+  std::vector<Edge> edges;                               // sorted by (a, b)
+  std::unordered_map<std::uint64_t, EdgeFaces> faces;    // per edge key
+  std::vector<char> blocked;                             // boundary or non-manifold vertices
+  int nodes = 0;                                         // faces, then one node per boundary loop
+};
+
+Surface surface_of(const Mesh& m) {
+  Surface s;
+  const int n = m.num_vertices(), nf = m.num_faces();
+  s.faces = edge_faces(m);
+  s.blocked.assign(static_cast<std::size_t>(n), 0);
+  UnionFind boundary(n);
+  for (const auto& [key, ef] : s.faces) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    s.edges.push_back({a, b, (m.V.row(a) - m.V.row(b)).norm(), {-1, -1}});
+    if (ef.count != 2) s.blocked[static_cast<std::size_t>(a)] = s.blocked[static_cast<std::size_t>(b)] = 1;
+    if (ef.count == 1) boundary.unite(a, b);
+  }
+  std::sort(s.edges.begin(), s.edges.end(), [](const Surface::Edge& x, const Surface::Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  std::unordered_map<int, int> loop_node;
+  for (Surface::Edge& e : s.edges) {
+    const EdgeFaces& ef = s.faces.at(edge_key(e.a, e.b));
+    if (ef.count == 2) {
+      e.dual[0] = ef.face[0];
+      e.dual[1] = ef.face[1];
+    } else if (ef.count == 1) {
+      const auto [it, fresh] = loop_node.try_emplace(boundary.find(e.a), nf + static_cast<int>(loop_node.size()));
+      e.dual[0] = ef.face[0];
+      e.dual[1] = it->second;
+    }
+  }
+  s.nodes = nf + static_cast<int>(loop_node.size());
+  // A vertex whose faces form more than one fan (a pinch): a loop through it need not bound a handle.
+  std::vector<int> offsets(static_cast<std::size_t>(n) + 1, 0), incident;
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) ++offsets[static_cast<std::size_t>(m.F(f, c)) + 1];
+  for (int v = 0; v < n; ++v) offsets[static_cast<std::size_t>(v) + 1] += offsets[static_cast<std::size_t>(v)];
+  incident.resize(static_cast<std::size_t>(offsets.back()));
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) incident[static_cast<std::size_t>(fill[static_cast<std::size_t>(m.F(f, c))]++)] = f;
+  for (int v = 0; v < n; ++v) {
+    const int begin = offsets[static_cast<std::size_t>(v)], end = offsets[static_cast<std::size_t>(v) + 1];
+    if (begin == end || s.blocked[static_cast<std::size_t>(v)]) continue;
+    // Walk round v from its first face; a closed fan visits every incident face.
+    const int first = incident[static_cast<std::size_t>(begin)];
+    int f = first, from = -1, visited = 0;
+    do {
+      ++visited;
+      int next = -1;
+      for (int c = 0; c < 3 && next < 0; ++c) {
+        const int x = m.F(f, c);
+        if (x == v || x == from) continue;
+        const EdgeFaces& ef = s.faces.at(edge_key(v, x));
+        next = ef.face[0] == f ? ef.face[1] : ef.face[0];
+        from = x;
+      }
+      f = next;
+    } while (f >= 0 && f != first && visited <= end - begin);
+    if (visited != end - begin) s.blocked[static_cast<std::size_t>(v)] = 1;
+  }
+  return s;
+}
+
+struct Cycle {
+  double length = std::numeric_limits<double>::infinity();
+  std::vector<int> vertices;  // closed: the last is adjacent to the first
+};
+
+// The shortest non-separating cycle through base point v (greedy homology basis), its stem dropped.
+Cycle shortest_through(const Surface& s, const EdgeGraph& graph, int v) {
+  std::vector<int> pred;
+  const std::vector<double> d = dijkstra(graph, v, {}, &pred);
+  struct Candidate {
+    double loop;
+    int edge;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t e = 0; e < s.edges.size(); ++e) {
+    const Surface::Edge& x = s.edges[e];
+    if (x.dual[0] < 0 || pred[static_cast<std::size_t>(x.a)] == x.b || pred[static_cast<std::size_t>(x.b)] == x.a) continue;
+    if (!std::isfinite(d[static_cast<std::size_t>(x.a)]) || !std::isfinite(d[static_cast<std::size_t>(x.b)])) continue;
+    candidates.push_back({d[static_cast<std::size_t>(x.a)] + d[static_cast<std::size_t>(x.b)] + x.length, static_cast<int>(e)});
+  }
+  // The dual spanning tree greedily from the longest loop down; the rest close the basis.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.loop != b.loop ? a.loop > b.loop : a.edge < b.edge;
+  });
+  UnionFind dual(s.nodes);
+  std::vector<Candidate> basis;
+  for (const Candidate& c : candidates)
+    if (!dual.unite(s.edges[static_cast<std::size_t>(c.edge)].dual[0], s.edges[static_cast<std::size_t>(c.edge)].dual[1])) basis.push_back(c);
+  std::reverse(basis.begin(), basis.end());  // shortest loop first
+  std::vector<char> on_path(d.size(), 0);
+  Cycle best;
+  for (const Candidate& c : basis) {
+    const Surface::Edge& x = s.edges[static_cast<std::size_t>(c.edge)];
+    std::vector<int> up_a{x.a}, up_b{x.b};
+    while (pred[static_cast<std::size_t>(up_a.back())] >= 0) up_a.push_back(pred[static_cast<std::size_t>(up_a.back())]);
+    for (int u : up_a) on_path[static_cast<std::size_t>(u)] = 1;
+    while (!on_path[static_cast<std::size_t>(up_b.back())]) up_b.push_back(pred[static_cast<std::size_t>(up_b.back())]);
+    for (int u : up_a) on_path[static_cast<std::size_t>(u)] = 0;
+    const int meet = up_b.back();
+    std::vector<int> cycle;
+    for (int u : up_a) {  // a up to the meeting vertex, then reversed: meet .. a
+      cycle.push_back(u);
+      if (u == meet) break;
+    }
+    std::reverse(cycle.begin(), cycle.end());
+    cycle.insert(cycle.end(), up_b.begin(), up_b.end() - 1);  // b .. the meeting vertex's child
+    const bool usable = cycle.size() >= 3 && std::none_of(cycle.begin(), cycle.end(), [&](int u) { return s.blocked[static_cast<std::size_t>(u)]; });
+    if (!usable) continue;
+    best.length = c.loop - 2 * d[static_cast<std::size_t>(meet)];
+    best.vertices = std::move(cycle);
+    break;
+  }
+  return best;
+}
+
+// The faces on one side of the cycle at each of its vertices (walking round each from the face that
+// the previous vertex's walk ended on); empty when the two sides do not close up (non-orientable).
+std::vector<std::vector<int>> one_side(const Mesh& m, const Surface& s, const std::vector<int>& cycle) {
+  const std::size_t L = cycle.size();
+  auto other_face = [&](int a, int b, int f) {
+    const EdgeFaces& ef = s.faces.at(edge_key(a, b));
+    return ef.face[0] == f ? ef.face[1] : ef.face[0];
+  };
+  auto has = [&](int f, int v) { return m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v; };
+  std::vector<std::vector<int>> side(L);
+  const int start = s.faces.at(edge_key(cycle[0], cycle[1])).face[0];
+  int f = start;
+  for (std::size_t i = 1; i <= L; ++i) {
+    const int c = cycle[i % L], p = cycle[i - 1], q = cycle[(i + 1) % L];
+    int from = p;
+    for (int steps = 0;; ++steps) {
+      side[i % L].push_back(f);
+      if (has(f, q)) break;
+      int x = -1;
+      for (int k = 0; k < 3; ++k)
+        if (m.F(f, k) != c && m.F(f, k) != from) x = m.F(f, k);
+      if (x < 0 || steps > 1000) return {};
+      f = other_face(c, x, f);
+      from = x;
+    }
+  }
+  if (f != start) return {};
+  return side;
+}
+
+
+// Distances from every vertex of `sources` at once (Dijkstra on the edge graph).
+std::vector<double> distances_from(const EdgeGraph& graph, const std::vector<int>& sources) {
+  std::vector<double> d(static_cast<std::size_t>(graph.num_vertices()), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (int v : sources) {
+    d[static_cast<std::size_t>(v)] = 0;
+    heap.push({0.0, v});
+  }
+  while (!heap.empty()) {
+    const auto [du, u] = heap.top();
+    heap.pop();
+    if (du > d[static_cast<std::size_t>(u)]) continue;
+    for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+      const int w = graph.neighbors[static_cast<std::size_t>(e)];
+      const double dw = du + graph.lengths[static_cast<std::size_t>(e)];
+      if (dw < d[static_cast<std::size_t>(w)]) {
+        d[static_cast<std::size_t>(w)] = dw;
+        heap.push({dw, w});
+      }
+    }
+  }
+  return d;
+}
+
+// The stump beyond a cut loop, removed: a tunnel cut anywhere along its tube leaves a tube hanging
+// from each mouth, which the farthest-point rule then takes for an extremity. Going out from the loop
+// in bands one mean edge wide, a tube's bands hold about as many vertices as the loop; where a band
+// holds `growth` times as many, the tube has met the body. The faces with a vertex nearer than that
+// band go, and the new boundary (one simple loop, else nothing is removed) is returned for the cap.
+// A loop cut where the body begins leaves no stump: its band grows at once and little is removed.
+std::optional<std::vector<int>> remove_stump(Mesh& m, const std::vector<int>& loop, const std::vector<char>& keep_out,
+                                             double edge, const HandleCutOptions& o) {
+  const EdgeGraph graph = build_edge_graph(m);
+  const std::vector<double> d = distances_from(graph, loop);
+  const int bands = std::max(1, static_cast<int>(std::ceil(o.stump_max_edges)));
+  std::vector<int> count(static_cast<std::size_t>(bands) + 1, 0);
+  for (double x : d)
+    if (x < bands * edge) ++count[static_cast<std::size_t>(x / edge)];
+  int mouth = -1;
+  for (int k = 1; k <= bands && mouth < 0; ++k)
+    if (count[static_cast<std::size_t>(k)] > o.stump_growth * static_cast<double>(loop.size())) mouth = k;
+  if (mouth < 0) return std::nullopt;  // a tube longer than stump_max_edges, or no tube: leave it
+  const double reach = mouth * edge;
+  for (std::size_t v = 0; v < d.size(); ++v)
+    if (keep_out[v] && d[v] < reach) return std::nullopt;  // another cut's loop is in the way
+  std::vector<char> gone(static_cast<std::size_t>(m.num_faces()), 0);
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) gone[static_cast<std::size_t>(f)] |= d[static_cast<std::size_t>(m.F(f, c))] < reach;
+  // The new boundary: edges of kept faces whose other face is gone.
+  const auto faces = edge_faces(m);
+  std::unordered_map<int, std::vector<int>> next;
+  for (const auto& [key, ef] : faces) {
+    if (ef.count != 2 || gone[static_cast<std::size_t>(ef.face[0])] == gone[static_cast<std::size_t>(ef.face[1])]) continue;
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    next[a].push_back(b);
+    next[b].push_back(a);
+  }
+  if (next.size() < 3) return std::nullopt;
+  for (const auto& [v, around] : next)
+    if (around.size() != 2) return std::nullopt;
+  std::vector<int> mouth_loop{std::min_element(next.begin(), next.end())->first};
+  for (int prev = -1;;) {
+    const int v = mouth_loop.back();
+    const auto& around = next.at(v);
+    const int w = around[0] != prev ? around[0] : around[1];
+    if (w == mouth_loop.front()) break;
+    if (mouth_loop.size() > next.size()) return std::nullopt;
+    prev = v;
+    mouth_loop.push_back(w);
+  }
+  if (mouth_loop.size() != next.size()) return std::nullopt;  // several loops
+  Eigen::MatrixXi kept(m.num_faces(), 3);
+  int k = 0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (!gone[static_cast<std::size_t>(f)]) kept.row(k++) = m.F.row(f);
+  kept.conservativeResize(k, 3);
+  m.F = std::move(kept);
+  return mouth_loop;
+}
+
+}  // namespace
+
+namespace {
+
+// One cut along `cycle`: copies of its vertices take the faces on one side; with options.cap, the
+// stump beyond each side removed and each side's loop (or the stump's mouth) closed by a fan round
+// its centroid, wound against the face already on each edge.
+void cut_along(HandleCut& h, const std::vector<int>& cycle, const std::vector<std::vector<int>>& side,
+               double edge, const HandleCutOptions& options) {
+  Mesh& m = h.mesh;
+  const int n0 = m.num_vertices(), L = static_cast<int>(cycle.size());
+  m.V.conservativeResize(n0 + L, 3);
+  std::vector<int> copies(static_cast<std::size_t>(L));
+  for (int i = 0; i < L; ++i) {
+    const int v = cycle[static_cast<std::size_t>(i)];
+    m.V.row(n0 + i) = m.V.row(v);
+    copies[static_cast<std::size_t>(i)] = n0 + i;
+    h.original.push_back(h.original[static_cast<std::size_t>(v)]);
+    for (int f : side[static_cast<std::size_t>(i)])
+      for (int corner = 0; corner < 3; ++corner)
+        if (m.F(f, corner) == v) m.F(f, corner) = n0 + i;
+  }
+  if (!options.cap) return;
+  std::vector<std::vector<int>> caps;
+  const std::vector<int>& far_side = copies;
+  for (const std::vector<int>* loop : {&cycle, &far_side}) {
+    std::optional<std::vector<int>> mouth;
+    if (options.remove_stumps) {
+      // The other side's loop (or the mouth already found there) is kept out of the way.
+      std::vector<char> keep_out(static_cast<std::size_t>(m.num_vertices()), 0);
+      for (int v : loop == &cycle ? copies : cycle) keep_out[static_cast<std::size_t>(v)] = 1;
+      for (const auto& c : caps)
+        for (int v : c) keep_out[static_cast<std::size_t>(v)] = 1;
+      mouth = remove_stump(m, *loop, keep_out, edge, options);
+    }
+    caps.push_back(mouth ? std::move(*mouth) : *loop);
+  }
+  std::unordered_set<std::uint64_t> directed;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c)
+      directed.insert((static_cast<std::uint64_t>(m.F(f, c)) << 32) | static_cast<std::uint32_t>(m.F(f, (c + 1) % 3)));
+  int faces = m.num_faces();
+  m.F.conservativeResize(faces + static_cast<int>(caps[0].size() + caps[1].size()), 3);
+  for (const auto& loop : caps) {
+    const int centre = m.num_vertices();
+    m.V.conservativeResize(centre + 1, 3);
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    for (int v : loop) sum += m.V.row(v);
+    m.V.row(centre) = sum / static_cast<double>(loop.size());
+    h.original.push_back(h.original[static_cast<std::size_t>(loop.front())]);
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      const int a = loop[i], b = loop[(i + 1) % loop.size()];
+      if (directed.count((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b))) m.F.row(faces++) << b, a, centre;
+      else m.F.row(faces++) << a, b, centre;
+    }
+  }
+}
+
+}  // namespace
+
+HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& options,
+                      const std::function<bool(const Mesh&)>& accept) {
+  HandleCut out;
+  out.mesh = mesh;
+  out.original.resize(static_cast<std::size_t>(mesh.num_vertices()));
+  std::iota(out.original.begin(), out.original.end(), 0);
+  if (count <= 0 || mesh.num_faces() == 0) return out;
+  const EdgeGraph input_graph = build_edge_graph(mesh);
+  const double edge = input_graph.mean_edge_length();
+  // Base points: farthest-point samples of the input (its vertices keep their indices in every round).
+  SamplingOptions sampling;
+  sampling.num_samples = std::max(1, std::min(options.basepoints, mesh.num_vertices()));
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (input_graph.offsets[static_cast<std::size_t>(v) + 1] > input_graph.offsets[static_cast<std::size_t>(v)]) {
+      sampling.seed_vertex = v;
+      break;
+    }
+  const std::vector<int> bases = farthest_point_sampling(input_graph, sampling).sources;
+  for (int round = 0; round < count; ++round) {
+    const Surface s = surface_of(out.mesh);
+    const EdgeGraph graph = build_edge_graph(out.mesh);
+    std::vector<Cycle> found(bases.size());
+    tbb::parallel_for(std::size_t{0}, bases.size(), [&](std::size_t i) { found[i] = shortest_through(s, graph, bases[i]); });
+    // The shortest over the base points (the first of equals) whose sides close up.
+    std::vector<std::size_t> order(found.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return found[a].length < found[b].length; });
+    std::optional<HandleCut> next;
+    for (std::size_t k : order) {
+      const Cycle& c = found[k];
+      if (c.vertices.empty()) break;
+      const std::vector<std::vector<int>> side = one_side(out.mesh, s, c.vertices);
+      if (side.empty()) continue;
+      next = out;
+      cut_along(*next, c.vertices, side, edge, options);
+      next->loop_lengths.push_back(c.length / edge);
+      break;
+    }
+    // The rounds stop at the first cut that is not taken: the next shortest loop is no better a handle.
+    if (!next || (accept && !accept(next->mesh))) break;
+    out = std::move(*next);
+  }
+  return out;
+}
+
+std::vector<double> unit_area_eigenvalues(const Mesh& mesh, int count) {
+  try {
+    const Mesh m = normalize_unit_area(mesh).mesh;
+    SpectrumOptions so;
+    so.num_eigenpairs = count;
+    const Spectrum spectrum = laplacian_spectrum(cotan_laplacian(m), lumped_mass(m), so);
+    return {spectrum.values.data(), spectrum.values.data() + spectrum.values.size()};
+  } catch (const Error&) {
+    return {};
+  }
+}
+
+double spectral_distance(const std::vector<double>& lambda, const std::vector<double>& mu) {
+  if (lambda.empty() || lambda.size() != mu.size()) return std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (std::size_t i = 0; i < lambda.size(); ++i) sum += std::abs(std::log(lambda[i] / mu[i]));
+  return sum / static_cast<double>(lambda.size());
+}
+
+}  // namespace reodesic
