@@ -14,9 +14,12 @@
 // homology basis through v (tree-cotree, Eppstein 2003; Erickson & Whittlesey 2005), and the
 // shortest of their loops is the shortest non-separating loop through v. The loop's part shared by
 // the two tree paths (the stem back to v) is dropped, so the cut follows the cycle alone. Each round
-// cuts the shortest cycle over all base points and starts again on the cut surface, whose new
-// boundaries count as closed for the next round (a loop around one of them is not a handle).
-// Cycles through a boundary vertex or a non-manifold vertex or edge are passed over.
+// cuts the shortest cycle over all base points, removes the tube beyond each side of the cut up to
+// where it meets the body (a stump left on is taken for an extremity), caps both mouths, and starts
+// again on the result; a boundary loop counts as closed (a loop around a hole is not a handle).
+// Cycles through a boundary vertex or a non-manifold vertex or edge are passed over. The cuts can be
+// wrong where a limb is as thin as a tube; the matcher keeps them only when the spectrum agrees
+// (unit_area_eigenvalues below; NOTES.md section 63).
 #include <functional>
 #include <vector>
 

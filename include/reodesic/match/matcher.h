@@ -296,7 +296,8 @@ struct MatchOptions {
   // - B, twice the genus), the excess is cut off that shape before anything else: a short loop round
   // each handle (a tunnel's tube, a glued contact's neck) cut and both sides capped, so that the two
   // shapes are homeomorphic again and no geodesic takes the shortcut. The map is reported in the
-  // input's indices. SCAPE with 3 tunnels (three draws) 11.28 -> ... mean D_grd (NOTES.md section 63).
+  // input's indices. SCAPE with 3 tunnels (three draws) 11.28 -> 3.35 mean D_grd, 34 of 35 pairs under 10;
+  // TOPKIDS and the shortcut set: every cut refused by the spectral test below (NOTES.md section 63).
   bool cut_handles = true;
   HandleCutOptions handle_cut;
   // The cuts are kept only when they bring the spectral distance (handles.h: the mean |log ratio| of
