@@ -828,6 +828,7 @@ TEST(Matcher, TunnelFigureIsRightByDefaultThroughAReflectedTwin) {
   o.ratio_filter_under_noise = true;          // TunnelFigureWithAgdExtremitiesAndNoRatioFilter)
   o.brute_score = MatchOptions::BruteScore::Reodesic;
   o.dense.filter.rho = 0.8;  // the dense ratio band before session 19 (NOTES.md section 47), as measured
+  o.cut_handles = false;     // the tunnel itself matched (stage 0 would cut it off: right without twins)
   const MatchResult r = match(tunnel, bent, o);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
   const EvalResult e = evaluate_map(bent, r.map, truth);
@@ -856,7 +857,9 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   // with 47 % unmatched, 3.57 with 1.1 % once the fold guard undoes them; without the filter 3.6 with
   // 0.3 % and no fold (NOTES.md sections 23, 25 and 30).
   const TunnelPair p = tunnel_figure_pair();
-  const MatchResult r = match(p.tunnel, p.bent, {});
+  MatchOptions uncut;  // the tunnel itself matched: stage 0 would cut it off (TunnelFigureIsCutOff...)
+  uncut.cut_handles = false;
+  const MatchResult r = match(p.tunnel, p.bent, uncut);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::AgdMaxima);
   EXPECT_FALSE(r.ratio_filter);
   EXPECT_FALSE(r.hks_prior_on);  // not homeomorphic: no HKS prior either (MatchOptions::hks_prior_under_noise)
@@ -879,6 +882,7 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   paper_filter.orientation_threshold_under_noise = 0.7;
   paper_filter.shortcuts_under_noise = false;  // as before session 18 (NOTES.md section 46)
   paper_filter.dense.filter.rho = 0.8;         // as before session 19 (NOTES.md section 47)
+  paper_filter.cut_handles = false;            // as before session 29 (NOTES.md section 63)
   const MatchResult f = match(p.tunnel, p.bent, paper_filter);
   EXPECT_TRUE(f.ratio_filter);
   EXPECT_GT(f.folds, 0);
@@ -891,6 +895,38 @@ TEST(Matcher, TunnelFigureWithAgdExtremitiesAndNoRatioFilter) {
   const MatchResult clean = match(p.bent, p.bent, {});
   EXPECT_EQ(clean.extremity_rule, ExtremityRule::Farthest);
   EXPECT_TRUE(clean.ratio_filter);
+}
+
+// Stage 0 on the demo's tunnel pair: the figure's one handle is cut round its tube, the spectrum comes
+// back to the bent figure's (0.111 -> 0.011), and the pair is matched as a clean one: the paper's
+// extremities and ratio filter, the HKS prior, and the map exact on 96.8 % of the figure (the tube's
+// mouths unmatched). With the cut refused (a spectral bar no cut can meet), the noise-mode pipeline
+// runs on the tunnel as before.
+TEST(Matcher, TunnelFigureIsCutOffAndMatchedAsAClean) {
+  const TunnelPair p = tunnel_figure_pair();
+  const MatchResult r = match(p.tunnel, p.bent, {});
+  EXPECT_EQ(r.handles_side, 1);
+  ASSERT_EQ(r.handle_loops.size(), 1u);
+  EXPECT_LT(r.handle_spectral.at(1), 0.3 * r.handle_spectral.at(0));
+  EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
+  EXPECT_TRUE(r.ratio_filter);
+  EXPECT_TRUE(r.hks_prior_on);
+  const EvalResult e = evaluate_map(p.bent, r.map, p.truth);
+  EXPECT_LT(e.d_grd, 0.5);
+  EXPECT_LT(e.unmatched_share, 0.06);
+  // The same pair with the target as the noisy shape: its vertices come back as the input's.
+  const MatchResult back = match(p.bent, p.tunnel, {});
+  EXPECT_EQ(back.handles_side, -1);
+  for (int t : back.map) ASSERT_LT(t, p.tunnel.num_vertices());
+  MatchOptions strict;
+  strict.handle_spectral_distance = 1e-9;
+  const MatchResult refused = match(p.tunnel, p.bent, strict);
+  EXPECT_EQ(refused.handles_side, 0);
+  EXPECT_EQ(refused.handle_spectral.size(), 2u);
+  EXPECT_EQ(refused.extremity_rule, ExtremityRule::AgdMaxima);
+  MatchOptions off;
+  off.cut_handles = false;
+  EXPECT_EQ(match(p.tunnel, p.bent, off).map, refused.map);
 }
 
 // Two holes cut into the bent figure (the faces round two vertices removed) keep the tunnel figure's
@@ -913,6 +949,7 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   MatchOptions o;
   o.orientation_threshold = 0.45;
   o.orientation_threshold_under_noise = 0.55;
+  o.cut_handles = false;  // the tunnel kept (stage 0 would cut it off the tunnel figure)
   const MatchResult r = match(p.tunnel, holed, o);
   EXPECT_FALSE(r.ratio_filter);
   EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
