@@ -200,6 +200,36 @@ std::vector<int> GeodesicTable::path(int row, int v) const {
   return chain;
 }
 
+std::vector<double> dijkstra_from_set(const EdgeGraph& graph, std::span<const int> sources, std::vector<int>* nearest) {
+  const auto n = static_cast<std::size_t>(graph.num_vertices());
+  std::vector<double> d(n, kUnreachable);
+  std::vector<int> from(n, -1);
+  FrontierHeap heap;
+  for (int v : sources) {
+    check_vertex(graph, v, "dijkstra_from_set");
+    if (d[static_cast<std::size_t>(v)] == 0) continue;
+    d[static_cast<std::size_t>(v)] = 0;
+    from[static_cast<std::size_t>(v)] = v;
+    heap.push({0.0, v});
+  }
+  while (!heap.empty()) {
+    const auto [du, u] = heap.top();
+    heap.pop();
+    if (du > d[static_cast<std::size_t>(u)]) continue;
+    for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
+      const int w = graph.neighbors[static_cast<std::size_t>(e)];
+      const double dw = du + graph.lengths[static_cast<std::size_t>(e)];
+      if (dw < d[static_cast<std::size_t>(w)]) {
+        d[static_cast<std::size_t>(w)] = dw;
+        from[static_cast<std::size_t>(w)] = from[static_cast<std::size_t>(u)];
+        heap.push({dw, w});
+      }
+    }
+  }
+  if (nearest) *nearest = std::move(from);
+  return d;
+}
+
 std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius) {
   // One distance array per thread, reset after each call through the vertices it touched: a ball
   // costs its own size, not #V (the dense refinement asks for one per vertex).

@@ -7,7 +7,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <queue>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -200,31 +199,6 @@ std::vector<std::vector<int>> one_side(const Mesh& m, const Surface& s, const st
 }
 
 
-// Distances from every vertex of `sources` at once (Dijkstra on the edge graph).
-std::vector<double> distances_from(const EdgeGraph& graph, const std::vector<int>& sources) {
-  std::vector<double> d(static_cast<std::size_t>(graph.num_vertices()), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-  for (int v : sources) {
-    d[static_cast<std::size_t>(v)] = 0;
-    heap.push({0.0, v});
-  }
-  while (!heap.empty()) {
-    const auto [du, u] = heap.top();
-    heap.pop();
-    if (du > d[static_cast<std::size_t>(u)]) continue;
-    for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
-      const int w = graph.neighbors[static_cast<std::size_t>(e)];
-      const double dw = du + graph.lengths[static_cast<std::size_t>(e)];
-      if (dw < d[static_cast<std::size_t>(w)]) {
-        d[static_cast<std::size_t>(w)] = dw;
-        heap.push({dw, w});
-      }
-    }
-  }
-  return d;
-}
-
 // The stump beyond a cut loop, removed: a tunnel cut anywhere along its tube leaves a tube hanging
 // from each mouth, which the farthest-point rule then takes for an extremity. Going out from the loop
 // in bands one mean edge wide, a tube's bands hold about as many vertices as the loop; where a band
@@ -234,7 +208,7 @@ std::vector<double> distances_from(const EdgeGraph& graph, const std::vector<int
 std::optional<std::vector<int>> remove_stump(Mesh& m, const std::vector<int>& loop, const std::vector<char>& keep_out,
                                              double edge, const HandleCutOptions& o) {
   const EdgeGraph graph = build_edge_graph(m);
-  const std::vector<double> d = distances_from(graph, loop);
+  const std::vector<double> d = dijkstra_from_set(graph, loop);
   const int bands = std::max(1, static_cast<int>(std::ceil(o.stump_max_edges)));
   std::vector<int> count(static_cast<std::size_t>(bands) + 1, 0);
   for (double x : d)

@@ -6,7 +6,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <queue>
 #include <tuple>
 
 #include <fmt/core.h>
@@ -16,6 +15,7 @@
 
 #include "reodesic/check/mesh_info.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/chirality.h"
@@ -857,6 +857,12 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   const int excess = std::abs(handles2_s - handles2_t) / 2;
   if (excess < 1) return match_welded(source, target, options);
   const bool source_side = handles2_s > handles2_t;
+  if (excess > options.handle_max_cuts) {
+    if (options.progress)
+      options.progress(fmt::format("handles: {} more on {}, more than {}: not cut (glue, not a few tunnels)", excess,
+                                   source_side ? options.source_name : options.target_name, options.handle_max_cuts));
+    return match_welded(source, target, options);
+  }
   const Mesh& noisy = source_side ? source : target;
   const auto t0 = Clock::now();
   // The cuts are kept when they bring the noisy shape's spectrum, which an isometry keeps, near the
@@ -888,28 +894,12 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
     r.dense.map.resize(static_cast<std::size_t>(source.num_vertices()));
     if (options.dense.complete) {
       // The vertices that went with a tube's mouth take the image of their nearest matched vertex.
-      const EdgeGraph graph = build_edge_graph(source);
-      std::vector<double> d(r.map.size(), std::numeric_limits<double>::infinity());
-      using Item = std::pair<double, int>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+      std::vector<int> matched, nearest;
       for (std::size_t v = 0; v < r.map.size(); ++v)
-        if (r.map[v] >= 0) {
-          d[v] = 0;
-          heap.push({0.0, static_cast<int>(v)});
-        }
-      while (!heap.empty()) {
-        const auto [du, u] = heap.top();
-        heap.pop();
-        if (du > d[static_cast<std::size_t>(u)]) continue;
-        for (int e = graph.offsets[static_cast<std::size_t>(u)]; e < graph.offsets[static_cast<std::size_t>(u) + 1]; ++e) {
-          const int w = graph.neighbors[static_cast<std::size_t>(e)];
-          if (du + graph.lengths[static_cast<std::size_t>(e)] < d[static_cast<std::size_t>(w)]) {
-            d[static_cast<std::size_t>(w)] = du + graph.lengths[static_cast<std::size_t>(e)];
-            r.map[static_cast<std::size_t>(w)] = r.map[static_cast<std::size_t>(u)];
-            heap.push({d[static_cast<std::size_t>(w)], w});
-          }
-        }
-      }
+        if (r.map[v] >= 0) matched.push_back(static_cast<int>(v));
+      dijkstra_from_set(build_edge_graph(source), matched, &nearest);
+      for (std::size_t v = 0; v < r.map.size(); ++v)
+        if (r.map[v] < 0 && nearest[v] >= 0) r.map[v] = r.map[static_cast<std::size_t>(nearest[v])];
     }
   } else {
     to_outer_indices(r, {}, cut.original);

@@ -163,6 +163,28 @@ TEST(Dijkstra, SphereNearGreatCircleDistance) {
   }
 }
 
+// Several sources at once: each vertex's distance is the least of the single-source runs', and its
+// nearest source is one that attains it.
+TEST(Dijkstra, FromASetIsTheLeastOfItsSourcesAndNamesTheNearest) {
+  const Mesh m = icosphere(3);
+  const EdgeGraph g = build_edge_graph(m);
+  const std::vector<int> sources{0, 77, 500, 501};
+  std::vector<std::vector<double>> single;
+  for (int s : sources) single.push_back(dijkstra(g, s));
+  std::vector<int> nearest;
+  const std::vector<double> d = dijkstra_from_set(g, sources, &nearest);
+  ASSERT_EQ(nearest.size(), static_cast<std::size_t>(m.num_vertices()));
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    double least = kUnreachable;
+    for (const auto& row : single) least = std::min(least, row[static_cast<std::size_t>(v)]);
+    EXPECT_NEAR(d[static_cast<std::size_t>(v)], least, 1e-12);
+    const auto k = static_cast<std::size_t>(std::find(sources.begin(), sources.end(), nearest[static_cast<std::size_t>(v)]) - sources.begin());
+    ASSERT_LT(k, sources.size());
+    EXPECT_NEAR(single[k][static_cast<std::size_t>(v)], least, 1e-12);
+  }
+  EXPECT_THROW(dijkstra_from_set(g, std::vector<int>{-1}), InvalidInputError);
+}
+
 TEST(Dijkstra, SymmetricAndInvariantToRigidMotion) {
   const Mesh m = bumpy_sphere(3);
   const EdgeGraph g = build_edge_graph(m);

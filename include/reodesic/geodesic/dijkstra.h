@@ -24,6 +24,11 @@ using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 std::vector<double> dijkstra(const EdgeGraph& graph, int source, std::span<const int> stop_after = {},
                              std::vector<int>* predecessor = nullptr);
 
+// Distances from the nearest of several sources at once (a multi-source Dijkstra, binary heap). If
+// `nearest` is given it is resized to #V and holds, per vertex, the source it was reached from (-1
+// where none reaches it); ties go to the source settled first.
+std::vector<double> dijkstra_from_set(const EdgeGraph& graph, std::span<const int> sources, std::vector<int>* nearest = nullptr);
+
 // The vertices within geodesic distance `radius` of `center` (Dijkstra stopped at the radius), in
 // ascending vertex order. The ball is small: no #V-sized array is allocated per call.
 std::vector<int> geodesic_ball(const EdgeGraph& graph, int center, double radius);

@@ -306,6 +306,10 @@ struct MatchOptions {
   // tunnels, all 27 noisy sources: 0.08-0.24 -> 0.02-0.10, at least 40 % nearer; TOPKIDS, the 10 kids
   // with handles: 0.09-0.66 -> 0.07-0.51, kid14 44 % nearer but still at 0.34 (NOTES.md section 63).
   double handle_spectral_gain = 0.3;
+  // More handles than this to cut and the stage does not run: each round costs 100 Dijkstra runs and
+  // a sort of the edges (topkids-highres: 11-16 handles at 55-60K vertices, 21 s a pair, every cut
+  // refused; no TOPKIDS kid with 1-8 handles passed the spectral test either).
+  int handle_max_cuts = 8;
   double handle_spectral_distance = 0.15;
   int handle_spectral_eigenvalues = 10;
   // Where the Euler characteristics differ, stage 6 weighs each edge of the source down by its strain
