@@ -10,6 +10,7 @@
 #include <set>
 
 #include "reodesic/check/mesh_info.h"
+#include "reodesic/core/parallel.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/noise/perturb.h"
@@ -149,6 +150,24 @@ TEST(HandleCut, ALoopRoundALimbLeavesTheSpectrumFarFromTheCleanShapes) {
   EXPECT_LT(after_one, 0.7 * before);
   EXPECT_GT(after_two, after_one);
   EXPECT_GT(after_two, 0.1);
+}
+
+TEST(HandleCut, SameCutForAnyThreadCount) {
+  const Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
+  const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 7});
+  HandleCut one, two;
+  {
+    ThreadLimit limit(1);
+    one = cut_handles(noisy.mesh, 2);
+  }
+  {
+    ThreadLimit limit(2);
+    two = cut_handles(noisy.mesh, 2);
+  }
+  EXPECT_TRUE(one.mesh.V == two.mesh.V);
+  EXPECT_TRUE(one.mesh.F == two.mesh.F);
+  EXPECT_EQ(one.original, two.original);
+  EXPECT_EQ(one.loop_lengths, two.loop_lengths);
 }
 
 TEST(HandleCut, NothingToCutOnASphereAndNothingTakenWhenRefused) {
