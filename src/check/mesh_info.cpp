@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <fmt/core.h>
 
+#include "reodesic/core/disjoint_sets.h"
 #include "reodesic/core/errors.h"
 #include "reodesic/geometry/edge_faces.h"
 #include "reodesic/geometry/orient.h"
@@ -16,26 +17,6 @@
 
 namespace reodesic {
 namespace {
-
-// Union-find with path halving; used for the components of the mesh and of each vertex's link.
-class DisjointSets {
- public:
-  explicit DisjointSets(int n) : parent_(n) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  int find(int x) {
-    while (parent_[x] != x) {
-      auto& p = parent_[x];
-      p = parent_[p];
-      x = p;
-    }
-    return x;
-  }
-  void unite(int a, int b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<int> parent_;
-};
 
 int key_lo(std::uint64_t k) { return static_cast<int>(k >> 32); }
 int key_hi(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
@@ -154,45 +135,8 @@ MeshInfo mesh_info(const Mesh& mesh) {
     if (repeated || twice_area <= 1e-12 * longest2) ++info.degenerate_faces;
   }
 
-  // Non-manifold vertices: the faces around v form fans, joined where two faces share an edge (v, w).
-  // In v's link (the graph whose edges are the opposite sides (a, b) of its faces) each fan is one
-  // component, so v is non-manifold when its link has more than one. Faces that repeat v are left out.
-  std::vector<int> first(nv + 1, 0);
-  for (int v = 0; v < nv; ++v) first[v + 1] = first[v] + valence[v];
-  std::vector<int> incident_faces(3 * nf);
-  {
-    std::vector<int> fill(first.begin(), first.end() - 1);
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) incident_faces[fill[F(f, k)]++] = f;
-  }
-  std::vector<int> neighbours;
-  std::vector<std::pair<int, int>> link;
-  for (int v = 0; v < nv; ++v) {
-    neighbours.clear();
-    link.clear();
-    for (int i = first[v]; i < first[v + 1]; ++i) {
-      const int f = incident_faces[i];
-      int k = 0;
-      while (F(f, k) != v) ++k;
-      const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
-      if (a == v || b == v || a == b) continue;
-      link.emplace_back(a, b);
-      neighbours.push_back(a);
-      neighbours.push_back(b);
-    }
-    if (link.size() < 2) continue;
-    std::sort(neighbours.begin(), neighbours.end());
-    neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
-    auto local = [&](int w) {
-      return static_cast<int>(std::lower_bound(neighbours.begin(), neighbours.end(), w) - neighbours.begin());
-    };
-    DisjointSets fans(static_cast<int>(neighbours.size()));
-    for (const auto& [a, b] : link) fans.unite(local(a), local(b));
-    int count = 0;
-    for (int w = 0; w < static_cast<int>(neighbours.size()) && count < 2; ++w)
-      if (fans.find(w) == w) ++count;
-    if (count > 1) ++info.non_manifold_vertices;
-  }
+  const std::vector<char> pinched = pinched_vertices(mesh);
+  info.non_manifold_vertices = static_cast<int>(std::count(pinched.begin(), pinched.end(), 1));
 
   if (nv > 0) {
     const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();

@@ -12,9 +12,10 @@
 
 #include <tbb/parallel_for.h>
 
+#include "reodesic/core/disjoint_sets.h"
+#include "reodesic/core/errors.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
-#include "reodesic/core/errors.h"
 #include "reodesic/geometry/edge_faces.h"
 #include "reodesic/geometry/normalize.h"
 #include "reodesic/sampling/farthest_point.h"
@@ -23,22 +24,6 @@
 
 namespace reodesic {
 namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    parent[static_cast<std::size_t>(a)] = b;
-    return true;
-  }
-};
 
 // The surface as the cycle search sees it: every undirected edge with its length and its two dual
 // nodes (the faces on either side; a boundary edge's outer node is its boundary loop, so that each
@@ -60,7 +45,7 @@ Surface surface_of(const Mesh& m) {
   const int n = m.num_vertices(), nf = m.num_faces();
   s.faces = edge_faces(m);
   s.blocked.assign(static_cast<std::size_t>(n), 0);
-  UnionFind boundary(n);
+  DisjointSets boundary(n);
   for (const auto& [key, ef] : s.faces) {
     const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
     s.edges.push_back({a, b, (m.V.row(a) - m.V.row(b)).norm(), {-1, -1}});
@@ -82,34 +67,8 @@ Surface surface_of(const Mesh& m) {
   }
   s.nodes = nf + static_cast<int>(loop_node.size());
   // A vertex whose faces form more than one fan (a pinch): a loop through it need not bound a handle.
-  std::vector<int> offsets(static_cast<std::size_t>(n) + 1, 0), incident;
-  for (int f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) ++offsets[static_cast<std::size_t>(m.F(f, c)) + 1];
-  for (int v = 0; v < n; ++v) offsets[static_cast<std::size_t>(v) + 1] += offsets[static_cast<std::size_t>(v)];
-  incident.resize(static_cast<std::size_t>(offsets.back()));
-  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-  for (int f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) incident[static_cast<std::size_t>(fill[static_cast<std::size_t>(m.F(f, c))]++)] = f;
-  for (int v = 0; v < n; ++v) {
-    const int begin = offsets[static_cast<std::size_t>(v)], end = offsets[static_cast<std::size_t>(v) + 1];
-    if (begin == end || s.blocked[static_cast<std::size_t>(v)]) continue;
-    // Walk round v from its first face; a closed fan visits every incident face.
-    const int first = incident[static_cast<std::size_t>(begin)];
-    int f = first, from = -1, visited = 0;
-    do {
-      ++visited;
-      int next = -1;
-      for (int c = 0; c < 3 && next < 0; ++c) {
-        const int x = m.F(f, c);
-        if (x == v || x == from) continue;
-        const EdgeFaces& ef = s.faces.at(edge_key(v, x));
-        next = ef.face[0] == f ? ef.face[1] : ef.face[0];
-        from = x;
-      }
-      f = next;
-    } while (f >= 0 && f != first && visited <= end - begin);
-    if (visited != end - begin) s.blocked[static_cast<std::size_t>(v)] = 1;
-  }
+  const std::vector<char> pinched = pinched_vertices(m);
+  for (int v = 0; v < n; ++v) s.blocked[static_cast<std::size_t>(v)] |= pinched[static_cast<std::size_t>(v)];
   return s;
 }
 
@@ -137,7 +96,7 @@ Cycle shortest_through(const Surface& s, const EdgeGraph& graph, int v) {
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
     return a.loop != b.loop ? a.loop > b.loop : a.edge < b.edge;
   });
-  UnionFind dual(s.nodes);
+  DisjointSets dual(s.nodes);
   std::vector<Candidate> basis;
   for (const Candidate& c : candidates)
     if (!dual.unite(s.edges[static_cast<std::size_t>(c.edge)].dual[0], s.edges[static_cast<std::size_t>(c.edge)].dual[1])) basis.push_back(c);

@@ -95,7 +95,9 @@ SparseMap trusted_triplet(const ShapeData& S, ShapeData& T, const SparseMap& map
 
 namespace {
 // The whole pipeline on meshes without coincident vertices (match() welds them first).
-MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOptions& options_in) {
+// `info_s`, `info_t`: the meshes' checks when the caller has them (else computed here).
+MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOptions& options_in,
+                         const MeshInfo* info_s_in = nullptr, const MeshInfo* info_t_in = nullptr) {
   MatchOptions o = options_in;
   const DistanceKind kind = o.reodesics ? DistanceKind::Reodesic : DistanceKind::Geodesic;
   o.brute.distance = kind;
@@ -116,7 +118,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.target_vertices = target.num_vertices();
 
   // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
-  const MeshInfo info_s = mesh_info(source), info_t = mesh_info(target);
+  const MeshInfo info_s = info_s_in ? *info_s_in : mesh_info(source), info_t = info_t_in ? *info_t_in : mesh_info(target);
   const int chi_s = info_s.euler_characteristic, chi_t = info_t.euler_characteristic;
   // A handle (tunnel, glue) changes the Euler characteristic: the extremities' rule and the spares
   // follow it. A hole more or less (TOPKIDS kid10: two boundary loops against kid00's three, the same
@@ -129,8 +131,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // shape has the larger count: it is the noisy one, whose distances the noise shortened. A difference
   // of 1 counts too: kid00 of TOPKIDS has a non-manifold edge (2C - chi - B = -1), and kid07, kid08
   // and kid11 (0 each) gain from the stages (5.25 -> 3.63, 5.67 -> 4.85, 7.09 -> 6.51).
-  const int handles2_s = 2 * info_s.connected_components - chi_s - info_s.boundary_loops;
-  const int handles2_t = 2 * info_t.connected_components - chi_t - info_t.boundary_loops;
+  const int handles2_s = twice_genus(info_s), handles2_t = twice_genus(info_t);
   const int shortcut_sign = !topology_differs ? 0 : handles2_s > handles2_t ? 1 : handles2_t > handles2_s ? -1 : 0;
   o.shape.num_extremities = o.brute.num_extremities + (o.spare_extremities == SpareExtremities::Never ? 0 : o.spare_count);
   const long per_sample = std::min(source.num_vertices(), target.num_vertices()) / std::max(1, o.shape.num_samples);
@@ -852,42 +853,48 @@ void to_outer_indices(MatchResult& r, const std::vector<int>& source, const std:
 MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions& options) {
   if (!options.cut_handles) return match_welded(source, target, options);
   const MeshInfo info_s = mesh_info(source), info_t = mesh_info(target);
-  const int handles2_s = 2 * info_s.connected_components - info_s.euler_characteristic - info_s.boundary_loops;
-  const int handles2_t = 2 * info_t.connected_components - info_t.euler_characteristic - info_t.boundary_loops;
+  const int handles2_s = twice_genus(info_s), handles2_t = twice_genus(info_t);
   const int excess = std::abs(handles2_s - handles2_t) / 2;
-  if (excess < 1) return match_welded(source, target, options);
+  if (excess < 1) return match_welded(source, target, options, &info_s, &info_t);
   const bool source_side = handles2_s > handles2_t;
   if (excess > options.handle_max_cuts) {
     if (options.progress)
       options.progress(fmt::format("handles: {} more on {}, more than {}: not cut (glue, not a few tunnels)", excess,
                                    source_side ? options.source_name : options.target_name, options.handle_max_cuts));
-    return match_welded(source, target, options);
+    return match_welded(source, target, options, &info_s, &info_t);
   }
   const Mesh& noisy = source_side ? source : target;
   const auto t0 = Clock::now();
   // The cuts are kept when they bring the noisy shape's spectrum, which an isometry keeps, near the
   // other shape's (unit_area_eigenvalues, handles.h): then the handles were what set the two apart.
   HandleCut cut = cut_handles(noisy, excess, options.handle_cut);
-  const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
-  const double before = spectral_distance(unit_area_eigenvalues(noisy, options.handle_spectral_eigenvalues), clean);
-  const double after = cut.loop_lengths.empty() ? before : spectral_distance(unit_area_eigenvalues(cut.mesh, options.handle_spectral_eigenvalues), clean);
-  const bool kept = !cut.loop_lengths.empty() &&
-                    (options.handle_spectral_gain <= 0 || (after <= options.handle_spectral_distance && after <= (1 - options.handle_spectral_gain) * before));
+  std::vector<double> spectral;  // the distance before and after the cuts (none without a cut)
+  if (!cut.loop_lengths.empty()) {
+    const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
+    spectral = {spectral_distance(unit_area_eigenvalues(noisy, options.handle_spectral_eigenvalues), clean),
+                spectral_distance(unit_area_eigenvalues(cut.mesh, options.handle_spectral_eigenvalues), clean)};
+  }
+  const bool kept = !spectral.empty() &&
+                    (options.handle_spectral_gain <= 0 ||
+                     (spectral[1] <= options.handle_spectral_distance && spectral[1] <= (1 - options.handle_spectral_gain) * spectral[0]));
   const double seconds = since(t0);
   if (options.progress)
-    options.progress(fmt::format("handles: {} of {} cut off {}{}{}, spectral distance {:.3f} -> {:.3f}{} ({:.2f} s)", cut.loop_lengths.size(),
-                                 excess, source_side ? options.source_name : options.target_name,
-                                 cut.loop_lengths.empty() ? "" : fmt::format(" (loops of {:.1f} mean edges)", fmt::join(cut.loop_lengths, ", ")),
-                                 cut.loop_lengths.empty() || !options.handle_cut.cap ? "" : ", capped", before, after,
-                                 kept ? "" : ": not kept, the shapes stay as they are", seconds));
+    options.progress(spectral.empty()
+                         ? fmt::format("handles: {} more on {}, no loop to cut ({:.2f} s)", excess,
+                                       source_side ? options.source_name : options.target_name, seconds)
+                         : fmt::format("handles: {} of {} cut off {} (loops of {:.1f} mean edges){}, spectral distance {:.3f} -> {:.3f}{} ({:.2f} s)",
+                                       cut.loop_lengths.size(), excess, source_side ? options.source_name : options.target_name,
+                                       fmt::join(cut.loop_lengths, ", "), options.handle_cut.cap ? ", capped" : "", spectral[0],
+                                       spectral[1], kept ? "" : ": not kept, the shapes stay as they are", seconds));
   if (!kept) {
-    MatchResult r = match_welded(source, target, options);
-    r.handle_spectral = {before, after};
+    MatchResult r = match_welded(source, target, options, &info_s, &info_t);
+    r.handle_spectral = spectral;
     r.times.handles = seconds;
     r.times.total += seconds;
     return r;
   }
-  MatchResult r = source_side ? match_welded(cut.mesh, target, options) : match_welded(source, cut.mesh, options);
+  MatchResult r = source_side ? match_welded(cut.mesh, target, options, nullptr, &info_t)
+                              : match_welded(source, cut.mesh, options, &info_s, nullptr);
   if (source_side) {
     to_outer_indices(r, cut.original, {});
     r.map.resize(static_cast<std::size_t>(source.num_vertices()));
@@ -912,7 +919,7 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   r.target_vertices = target.num_vertices();
   r.handles_side = source_side ? 1 : -1;
   r.handle_loops = cut.loop_lengths;
-  r.handle_spectral = {before, after};
+  r.handle_spectral = spectral;
   r.times.handles = seconds;
   r.times.total += seconds;
   return r;

@@ -29,6 +29,12 @@ struct MeshInfo {
 };
 
 MeshInfo mesh_info(const Mesh& mesh);
+
+// 2C - chi - B: twice the genus, summed over the components (a tunnel or a glued contact adds 2, a
+// hole nothing; a non-manifold vertex or edge takes 1 off).
+inline int twice_genus(const MeshInfo& info) {
+  return 2 * info.connected_components - info.euler_characteristic - info.boundary_loops;
+}
 nlohmann::json to_json(const MeshInfo& info);
 
 }  // namespace reodesic

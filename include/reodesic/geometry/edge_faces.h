@@ -3,6 +3,7 @@
 // (weld.h) and the mesh checks (mesh_info.h) all read.
 #include <cstdint>
 #include <unordered_map>
+#include <vector>
 
 #include "reodesic/core/mesh.h"
 
@@ -21,5 +22,11 @@ struct EdgeFaces {
 
 // Every edge of every face (in face order, so face[] holds the lowest-numbered faces).
 std::unordered_map<std::uint64_t, EdgeFaces> edge_faces(const Mesh& mesh);
+
+// Per vertex, 1 where its faces form more than one fan (a pinch: two cones of faces meeting at the
+// vertex). Two faces round v are of one fan when they share an edge (v, w); in v's link (the graph
+// whose edges are the opposite sides of its faces) each fan is one component. Faces that repeat v are
+// left out. `reodesic info` counts them; the handle search passes them over.
+std::vector<char> pinched_vertices(const Mesh& mesh);
 
 }  // namespace reodesic

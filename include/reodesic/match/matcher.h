@@ -377,7 +377,7 @@ struct MatchResult {
   PolishResult fine;                    // stage 5g's fine anchors, polished (empty when it did not run)
   int handles_side = 0;                 // stage 0: +1 / -1 the source's / target's handles were cut; 0: none
   std::vector<double> handle_loops;     // stage 0: each cut loop's length, in that shape's mean edge lengths
-  std::vector<double> handle_spectral;  // stage 0: the spectral distance before and after the cuts (kept or not)
+  std::vector<double> handle_spectral;  // stage 0: the spectral distance before and after the cuts (kept or not; empty if none was cut)
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;                    // stage 4.7's dense map (before stage 6) and its statistics
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
