@@ -157,7 +157,6 @@ std::vector<std::vector<int>> one_side(const Mesh& m, const Surface& s, const st
   return side;
 }
 
-
 // The stump beyond a cut loop, removed: a tunnel cut anywhere along its tube leaves a tube hanging
 // from each mouth, which the farthest-point rule then takes for an extremity. Going out from the loop
 // in bands one mean edge wide, a tube's bands hold about as many vertices as the loop; where a band
@@ -213,10 +212,6 @@ std::optional<std::vector<int>> remove_stump(Mesh& m, const std::vector<int>& lo
   m.F = std::move(kept);
   return mouth_loop;
 }
-
-}  // namespace
-
-namespace {
 
 // One cut along `cycle`: copies of its vertices take the faces on one side; with options.cap, the
 // stump beyond each side removed and each side's loop (or the stump's mouth) closed by a fan round
