@@ -811,6 +811,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, r.map, nonrigid);
     r.map = deformed.map;
     r.nonrigid_moved = deformed.moved;
+    if (deformed.iterations > 0) {
+      r.nonrigid_start = deformed.started_at_map ? "map" : "rigid";
+      r.nonrigid_energy = deformed.energy;
+      r.nonrigid_other_energy = deformed.other_energy;
+    }
     r.times.nonrigid = since(t0);
     say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
                     deformed.moved, S->num_vertices() - r.dense.unmatched, r.times.nonrigid));
@@ -1119,7 +1124,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"reflected_twin", r.twin},
                 {"trusted_twin", r.trusted_twin},
                 {"extremity_rigidity", r.extremity_rigidity},
-                {"nonrigid_moved", r.nonrigid_moved}};
+                {"nonrigid_moved", r.nonrigid_moved},
+                {"nonrigid_start", r.nonrigid_start},
+                {"nonrigid_energy", r.nonrigid_energy},
+                {"nonrigid_other_energy", r.nonrigid_other_energy}};
   j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
                   {"loop_lengths_edges", r.handle_loops},
                   {"spectral_distance", r.handle_spectral}};

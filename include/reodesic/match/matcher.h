@@ -381,6 +381,8 @@ struct MatchResult {
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;                    // stage 4.7's dense map (before stage 6) and its statistics
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
+  std::string nonrigid_start;           // stage 6: the winning start ("rigid", "map"; empty if it did not run)
+  double nonrigid_energy = 0, nonrigid_other_energy = 0;  // stage 6: the objective at the end of the winning start and of the other (0 with one start)
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin
