@@ -1010,6 +1010,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"trusted_twins", r.trusted_twins},
       {"rigidity_weight", o.rigidity_weight},
       {"rigidity_class_radii", r.rigidity_class_radii},
+      {"rigidity_snap_radius", o.rigidity.snap_radius},
+      {"rigidity_snap_share", o.rigidity.snap_share},
       {"class_orientation_weight", o.class_orientation_weight},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},

@@ -7,6 +7,9 @@
 #include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 
+#include "reodesic/geodesic/dijkstra.h"
+#include "reodesic/sampling/farthest_point.h"
+
 namespace reodesic {
 
 // nanoflann over the target's vertex positions.
@@ -96,6 +99,21 @@ ExtremityRigidity::ExtremityRigidity(const ShapeData& S, const ShapeData& T, int
     for (int k = 0; k < set; ++k) twist = oblique * twist;
     for (const Eigen::Matrix3d& R : cube) starts_.push_back(R * twist);
   }
+  // Every target vertex's nearest AGD maximum, by one multi-source Dijkstra from all of them.
+  snap_.resize(static_cast<std::size_t>(T.num_vertices()));
+  for (int v = 0; v < T.num_vertices(); ++v) snap_[static_cast<std::size_t>(v)] = v;
+  if (options.snap_radius > 0 && (!T.agd_maxima.empty() || T.agd.size() == T.num_vertices())) {
+    // The maxima of the field T's extremities came from, as S's tips did; under the paper's
+    // farthest-point extremities, those of the final AGD.
+    const std::vector<int> maxima =
+        !T.agd_maxima.empty() ? T.agd_maxima : agd_extremities(T.graph, T.agd, T.num_vertices(), T.sampling_radius);
+    std::vector<int> nearest;
+    const std::vector<double> d = dijkstra_from_set(T.graph, maxima, &nearest);
+    for (int v = 0; v < T.num_vertices(); ++v) {
+      const auto uv = static_cast<std::size_t>(v);
+      if (nearest[uv] >= 0 && d[uv] <= options.snap_radius * T.sampling_radius) snap_[uv] = nearest[uv];
+    }
+  }
 }
 
 ExtremityRigidity::~ExtremityRigidity() = default;
@@ -133,7 +151,15 @@ double ExtremityRigidity::compute(int e, int t) const {
   return *std::min_element(fine.begin(), fine.end()) / T_.mean_edge;
 }
 
+int ExtremityRigidity::snap(int t) const { return snap_[static_cast<std::size_t>(t)]; }
+
 double ExtremityRigidity::residual(int e, int t) {
+  const int s = snap(t);
+  const double at_image = fit(e, t);
+  return s == t ? at_image : at_image - options_.snap_share * std::max(0.0, at_image - fit(e, s));
+}
+
+double ExtremityRigidity::fit(int e, int t) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto it = cache_.find({e, t}); it != cache_.end()) return it->second;

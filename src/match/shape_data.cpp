@@ -168,6 +168,8 @@ ShapeData::ShapeData(const Mesh& input, const ShapeOptions& options) {
     const std::vector<int> maxima = agd_extremities(graph, first_agd, snap ? 4 * M + 16 : M, options.extremity_radius * radius,
                                                        !snap && options.extremity_persistence,
                                                        snap ? 0.0 : options.extremity_tip_radius * radius);
+    // Every maximum of the same field, for the extremity rigidity's snap (rigidity.h).
+    agd_maxima = agd_extremities(graph, first_agd, mesh.num_vertices(), options.extremity_radius * radius);
     if (!snap) {
       sampling.first = maxima;  // AgdMaxima: the largest M (or the most persistent)
     } else {

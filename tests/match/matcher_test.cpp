@@ -641,6 +641,25 @@ TEST(Matcher, RealScapeTurnLosesByExtremityRigidity) {
   EXPECT_GT(evaluate_map(p->target, turned.map, p->truth).d_grd, 30.0);
 }
 
+// TOPKIDS kid09 (glued, holed) -> kid00: the extremity rigidity's ICP slides only a few edges, so a
+// hand's region fitted at 0.08 edges with its tip within 6 edges of the true image and at 0.5-0.67
+// from 8 on, and a candidate that swaps two extremities but put that tip 5 edges off won over the right
+// ones, 7-15 edges off (D_grd 27.8). Placed also at the target's nearest AGD maximum, with a quarter of
+// that gain counted, the right candidate wins (4.1), by a thin margin (keys 10.09 against 10.31; NOTES.md
+// section 65). Stage 6 is off in both runs: the selection decides, and the test runs faster.
+TEST(Matcher, RealTopkidsPairWinsWhenTheTipIsSnappedToTheTargetsMaximum) {
+  const auto p = real_pair("topkids", "kid09", "kid00", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/topkids";
+  MatchOptions snapped;
+  ASSERT_GT(snapped.rigidity.snap_radius, 0.0);
+  snapped.nonrigid.enabled = false;
+  MatchOptions at_image = snapped;
+  at_image.rigidity.snap_radius = 0;
+  const MatchResult r = match(p->source, p->target, snapped), swapped = match(p->source, p->target, at_image);
+  EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 8.0);
+  EXPECT_GT(evaluate_map(p->target, swapped.map, p->truth).d_grd, 20.0);
+}
+
 // SCAPE 004->009: a right map whose samples the distances alone let slide (the poses are not isometric:
 // the truth's sample distortion polishes to 3.53 edges, the map's to 3.03). Polished once more with the
 // HKS prior (stage 5f) the winner is held to the local shape: D_grd 7.19 -> 4.49 (4.43 with the same

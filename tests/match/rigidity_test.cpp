@@ -2,6 +2,7 @@
 // copy of it lies, and does not fit onto its own mirror image when it is chiral.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "reodesic/match/rigidity.h"
@@ -62,6 +63,44 @@ TEST(Rigidity, CachedResidualsAreTheComputedOnes) {
   const double first = a.residual(2, t);
   EXPECT_EQ(a.residual(2, t), first);
   EXPECT_EQ(b.residual(2, t), first);  // deterministic: the same starts, the same iterations
+}
+
+// ICP slides only a few edges, so a tip placed off its true image fits worse than it should (TOPKIDS
+// kid09: 0.08 edges within 6 edges of the image, 0.5-0.67 from 8 on; on these horns 0 within 1-2.5
+// edges, 0.34-0.72 at 3). With the snap the tip is also placed at the target's nearest AGD maximum: with
+// the extremities at AGD maxima (the matcher's rule) a rigid copy fits from half a sampling radius down
+// the horn, and a mirror image still fits from nowhere.
+TEST(Rigidity, ATipPlacedOffItsImageSnapsToTheTargetsMaximum) {
+  const Mesh m = twisted_horns();
+  ShapeOptions agd;
+  agd.extremity_rule = ExtremityRule::AgdMaxima;
+  const ShapeData S(m, agd), T(test::rigidly_moved(m), agd), R(mirrored(m), agd);
+  RigidityOptions at_image, better_fit;
+  at_image.snap_radius = 0;
+  better_fit.snap_share = 1;  // the better of the two fits
+  ExtremityRigidity snapped(S, T, 5, better_fit), unsnapped(S, T, 5, at_image), onto_mirror(S, R, 5, better_fit),
+      by_default(S, T, 5);
+  double gain = 0;
+  for (int e = 0; e < 5; ++e) {
+    const int tip = S.sample_vertex(e);
+    const double* g = S.row(tip);
+    int off = tip;  // the vertex nearest half a sampling radius from the tip, down its horn
+    for (int v = 0; v < S.num_vertices(); ++v)
+      if (std::abs(g[v] - 0.5 * S.sampling_radius) < std::abs(g[off] - 0.5 * S.sampling_radius)) off = v;
+    ASSERT_NE(off, tip);
+    EXPECT_EQ(snapped.snap(off), tip) << "extremity " << e;  // vertex ids are shared with the copy
+    EXPECT_EQ(unsnapped.snap(off), off);
+    const double from_off = snapped.residual(e, off), at_off = unsnapped.residual(e, off);
+    EXPECT_LT(from_off, 0.05) << "extremity " << e;
+    const double at_tip = unsnapped.residual(e, tip);
+    EXPECT_NEAR(from_off, std::min(at_off, at_tip), 1e-12);
+    // By default a share of the snap's gain counts.
+    const double share = RigidityOptions{}.snap_share;
+    EXPECT_NEAR(by_default.residual(e, off), at_off - share * std::max(0.0, at_off - at_tip), 1e-12);
+    EXPECT_GT(onto_mirror.residual(e, off), 0.15) << "extremity " << e;
+    gain += (at_off - from_off) / 5;
+  }
+  EXPECT_GT(gain, 0.2);  // placed off the tip, the region alone mostly misses its fit
 }
 
 }  // namespace

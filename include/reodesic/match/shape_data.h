@@ -101,6 +101,9 @@ class ShapeData {
   Eigen::VectorXd hks;        // f of Section 4.8: HKS averaged over the heat times, divided by its max
   GeodesicTable samples;      // FPS samples in order; the first M are the extremities (ExtremityRule)
   Eigen::VectorXd agd;        // average geodesic distance to the samples (Section 4.9)
+  // Every local maximum (within extremity_radius) of the AGD the extremities are drawn from, largest
+  // first; empty under ExtremityRule::Farthest. The extremity rigidity snaps images to them.
+  std::vector<int> agd_maxima;
   std::unique_ptr<BarycentricGeodesic> barycentric;  // Eqs. (12)-(13)
   double max_geodesic = 0;    // largest sample-to-vertex geodesic (the diameter estimate behind zeta)
   double sampling_radius = 0; // mean distance from a sample to its nearest other sample
