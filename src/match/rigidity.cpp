@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <Eigen/Geometry>
 #include <nanoflann.hpp>
@@ -101,8 +102,8 @@ ExtremityRigidity::ExtremityRigidity(const ShapeData& S, const ShapeData& T, int
   }
   // Every target vertex's nearest AGD maximum, by one multi-source Dijkstra from all of them.
   snap_.resize(static_cast<std::size_t>(T.num_vertices()));
-  for (int v = 0; v < T.num_vertices(); ++v) snap_[static_cast<std::size_t>(v)] = v;
-  if (options.snap_radius > 0 && (!T.agd_maxima.empty() || T.agd.size() == T.num_vertices())) {
+  std::iota(snap_.begin(), snap_.end(), 0);
+  if (options.snap_radius > 0 && options.snap_share > 0) {
     // The maxima of the field T's extremities came from, as S's tips did; under the paper's
     // farthest-point extremities, those of the final AGD.
     const std::vector<int> maxima =

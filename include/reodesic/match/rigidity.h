@@ -71,7 +71,8 @@ class ExtremityRigidity {
   // at target vertex `t` and at t's snap (RigidityOptions::snap_radius), over every starting rotation.
   // Cached; thread-safe.
   double residual(int e, int t);
-  // The AGD maximum of T that `t` snaps to, or t itself when none lies within snap_radius.
+  // The AGD maximum of T that `t` snaps to; t itself when none lies within snap_radius (or the snap is
+  // off: snap_radius or snap_share 0).
   int snap(int t) const;
   // Mean residual over the extremities, each at its image in `samples` (one match per source sample,
   // in sample order, as PolishResult::map). The residuals missing from the cache are computed in
