@@ -102,6 +102,7 @@ void add_match_options(CLI::App& app, MatchOptions& o, MatchFlags& f) {
   app.add_flag("--no-refine", f.no_refine, "ablation: no trim/recover/refine (Section 4.6.2)");
   app.add_flag("--no-flip", f.no_flip, "ablation: no symmetric-flip alleviation (Section 4.9) and no orientation check");
   app.add_flag("--no-reodesic-filter", f.no_reodesic_filter, "ablation: no reodesic-ratio filter (Eq. 11)");
+  app.add_option("--pinhole-edges", o.pinhole_edges, "holes whose boundary is at most this many mean edges long count as closed when the topologies are compared (0: every hole counts)")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_option("--ratio-filter-under-noise", o.ratio_filter_under_noise, "keep the ratio filter (Eq. 11) when the Euler characteristics or the boundary loops differ (the paper; off by default there, on elsewhere)")->capture_default_str();
   app.add_flag("--no-hks-filter", f.no_hks_filter, "ablation: no HKS descriptor filter (Section 4.8)");
   app.add_flag("--no-polish", f.no_polish, "no polishing of the samples before the dense map (the paper has none)");

@@ -24,8 +24,12 @@ int key_hi(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
 // The number of closed boundary walks. Each walk starts on an unused boundary edge and ends when it
 // comes back to its start vertex, so two loops that touch at one vertex (a bowtie) count as two;
 // undirected, so inconsistently oriented faces do not break the walk. A walk that gets stuck (only
-// possible around non-manifold edges) still counts as one loop.
-int count_boundary_loops(int num_vertices, const std::vector<std::uint64_t>& boundary) {
+// possible around non-manifold edges) still counts as one loop. `perimeters` receives the length of
+// every simple loop (closed, and through vertices with exactly two boundary edges), `spurs` that of
+// every walk that got stuck.
+int count_boundary_loops(const Eigen::MatrixXd& V, const std::vector<std::uint64_t>& boundary,
+                         std::vector<double>& perimeters, std::vector<double>& spurs) {
+  const int num_vertices = static_cast<int>(V.rows());
   const int nb = static_cast<int>(boundary.size());
   std::vector<int> start(num_vertices + 1, 0);
   for (std::uint64_t k : boundary) {
@@ -46,19 +50,27 @@ int count_boundary_loops(int num_vertices, const std::vector<std::uint64_t>& bou
     while (c < start[v + 1] && used[incident[c]]) ++c;
     return c < start[v + 1] ? incident[c] : -1;
   };
+  auto length = [&](std::uint64_t k) { return (V.row(key_lo(k)) - V.row(key_hi(k))).norm(); };
+  auto boundary_degree = [&](int v) { return start[v + 1] - start[v]; };
   int loops = 0;
   for (int e0 = 0; e0 < nb; ++e0) {
     if (used[e0]) continue;
     used[e0] = 1;
     const int first = key_lo(boundary[e0]);
     int v = key_hi(boundary[e0]);
+    double perimeter = length(boundary[e0]);
+    bool simple = boundary_degree(first) == 2;
     while (v != first) {
+      simple = simple && boundary_degree(v) == 2;
       const int e = next_unused(v);
       if (e < 0) break;
       used[e] = 1;
       const std::uint64_t k = boundary[e];
+      perimeter += length(k);
       v = key_lo(k) == v ? key_hi(k) : key_lo(k);
     }
+    if (v != first) spurs.push_back(perimeter);
+    else if (simple) perimeters.push_back(perimeter);
     ++loops;
   }
   return loops;
@@ -118,8 +130,12 @@ MeshInfo mesh_info(const Mesh& mesh) {
     i = j;
   }
   info.boundary_edges = static_cast<int>(boundary.size());
-  info.boundary_loops = count_boundary_loops(nv, boundary);
+  info.boundary_loops = count_boundary_loops(V, boundary, info.loop_perimeters, info.spur_lengths);
   info.mean_edge_length = info.edges > 0 ? length_sum / info.edges : 0.0;
+  for (std::vector<double>* lengths : {&info.loop_perimeters, &info.spur_lengths}) {
+    for (double& p : *lengths) p = info.mean_edge_length > 0 ? p / info.mean_edge_length : 0.0;
+    std::sort(lengths->begin(), lengths->end());
+  }
   info.euler_characteristic = referenced - info.edges + nf;
   info.genus = (2.0 * info.connected_components - info.euler_characteristic - info.boundary_loops) / 2.0;
 
@@ -151,6 +167,16 @@ MeshInfo mesh_info(const Mesh& mesh) {
   return info;
 }
 
+int pinholes(const MeshInfo& info, double max_perimeter_edges) {
+  return static_cast<int>(std::count_if(info.loop_perimeters.begin(), info.loop_perimeters.end(),
+                                        [&](double p) { return p <= max_perimeter_edges; }));
+}
+
+int spurs(const MeshInfo& info, double max_length_edges) {
+  return static_cast<int>(std::count_if(info.spur_lengths.begin(), info.spur_lengths.end(),
+                                        [&](double p) { return p <= max_length_edges; }));
+}
+
 nlohmann::json to_json(const MeshInfo& info) {
   return nlohmann::json{{"vertices", info.vertices},
                         {"faces", info.faces},
@@ -158,6 +184,8 @@ nlohmann::json to_json(const MeshInfo& info) {
                         {"connected_components", info.connected_components},
                         {"boundary_loops", info.boundary_loops},
                         {"boundary_edges", info.boundary_edges},
+                        {"loop_perimeters", info.loop_perimeters},
+                        {"spur_lengths", info.spur_lengths},
                         {"euler_characteristic", info.euler_characteristic},
                         {"genus", info.genus},
                         {"non_manifold_edges", info.non_manifold_edges},

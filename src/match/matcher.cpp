@@ -119,12 +119,19 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
 
   // Stage 1: Laplacian, spectrum and farthest-point samples on both shapes (in parallel).
   const MeshInfo info_s = info_s_in ? *info_s_in : mesh_info(source), info_t = info_t_in ? *info_t_in : mesh_info(target);
-  const int chi_s = info_s.euler_characteristic, chi_t = info_t.euler_characteristic;
+  // Pinholes count as closed (MatchOptions::pinhole_edges): a cap adds a face to chi and takes a
+  // boundary loop away, so twice the genus below does not change.
+  r.pinholes = {o.pinhole_edges > 0 ? pinholes(info_s, o.pinhole_edges) : 0,
+                o.pinhole_edges > 0 ? pinholes(info_t, o.pinhole_edges) : 0};
+  const int chi_s = info_s.euler_characteristic + r.pinholes[0], chi_t = info_t.euler_characteristic + r.pinholes[1];
+  r.spurs = {o.pinhole_edges > 0 ? spurs(info_s, o.pinhole_edges) : 0, o.pinhole_edges > 0 ? spurs(info_t, o.pinhole_edges) : 0};
+  const int loops_s = info_s.boundary_loops - r.pinholes[0] - r.spurs[0],
+            loops_t = info_t.boundary_loops - r.pinholes[1] - r.spurs[1];
   // A handle (tunnel, glue) changes the Euler characteristic: the extremities' rule and the spares
   // follow it. A hole more or less (TOPKIDS kid10: two boundary loops against kid00's three, the same
   // Euler characteristic) breaks the premise of Eq. (11) as well: geodesics detour round it.
   const bool topology_differs = chi_s != chi_t;
-  const bool homeomorphic = !topology_differs && info_s.boundary_loops == info_t.boundary_loops;
+  const bool homeomorphic = !topology_differs && loops_s == loops_t;
   // Twice the genus, 2C - chi - B: a tunnel or a glued contact adds a handle (2), a hole does not
   // (TOSCA horse5's hole: chi 1 against 2, one boundary loop against none, the same count). The
   // shortcut stages (5e and the dense map's masks) run where the Euler characteristics differ and one
@@ -177,10 +184,14 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   r.times.laplacian = S->times.laplacian + T->times.laplacian;
   r.times.eigen = S->times.eigen + T->times.eigen;
   r.times.sampling = S->times.sampling + T->times.sampling;
-  say(fmt::format("shapes: {} and {} vertices, lambda_1 {:.3g}/{:.3g}, {} samples ({:.2f} s){}", S->num_vertices(),
+  say(fmt::format("shapes: {} and {} vertices, lambda_1 {:.3g}/{:.3g}, {} samples ({:.2f} s){}{}", S->num_vertices(),
                   T->num_vertices(), S->spectrum.values[0], T->spectrum.values[0], S->num_samples(), since(start),
                   S->turned_faces + T->turned_faces > 0
                       ? fmt::format(", faces turned outward: {} and {}", S->turned_faces, T->turned_faces)
+                      : std::string(),
+                  r.pinholes[0] + r.pinholes[1] + r.spurs[0] + r.spurs[1] > 0
+                      ? fmt::format(", pinholes counted as closed: {} and {}, stray-triangle spurs as none: {} and {} (at most {:g} mean edges long)",
+                                    r.pinholes[0], r.pinholes[1], r.spurs[0], r.spurs[1], o.pinhole_edges)
                       : std::string()));
 
   // Stage 2: brute force over the M! permutations of the extremities (Section 4.5), c best kept.
@@ -1000,6 +1011,9 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"ratio_slack_edges", o.sparse.filter.ratio_slack_edges},
       {"hks_tolerance", o.sparse.filter.hks_tolerance},
       {"reodesic_filter", r.ratio_filter},
+      {"pinhole_edges", o.pinhole_edges},
+      {"pinholes", r.pinholes},
+      {"spurs", r.spurs},
       {"hks_filter", o.sparse.filter.hks_filter},
       {"reodesics", o.reodesics},
       {"refinement", o.refine.enabled},

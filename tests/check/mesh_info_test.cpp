@@ -114,6 +114,45 @@ TEST(MeshInfo, DiskAndCylinderBoundaries) {
   expect_clean(cylinder);
 }
 
+// A hole's perimeter is the length of its boundary in mean edge lengths; a stray triangle on a
+// non-manifold edge leaves a walk that does not close (a spur) and no hole, and chi is unchanged by it.
+TEST(MeshInfo, HolePerimetersAndSpurs) {
+  const Mesh torus = grid(12, 8, true, true);
+  const MeshInfo closed = mesh_info(torus);
+  EXPECT_TRUE(closed.loop_perimeters.empty());
+  EXPECT_TRUE(closed.spur_lengths.empty());
+  // One triangle out: a hole as long as its three edges.
+  Mesh holed = torus;
+  holed.F = torus.F.bottomRows(torus.F.rows() - 1);
+  const MeshInfo h = mesh_info(holed);
+  double perimeter = 0;
+  for (int k = 0; k < 3; ++k) perimeter += (torus.V.row(torus.F(0, k)) - torus.V.row(torus.F(0, (k + 1) % 3))).norm();
+  ASSERT_EQ(h.loop_perimeters.size(), 1u);
+  EXPECT_NEAR(h.loop_perimeters[0], perimeter / h.mean_edge_length, 1e-12);
+  EXPECT_EQ(pinholes(h, h.loop_perimeters[0]), 1);
+  EXPECT_EQ(pinholes(h, 0.99 * h.loop_perimeters[0]), 0);
+  EXPECT_EQ(h.euler_characteristic, closed.euler_characteristic - 1);
+  // A stray triangle on edge (a, b) of face 5: two boundary edges that do not close.
+  Mesh spur = torus;
+  spur.V.conservativeResize(torus.V.rows() + 1, 3);
+  const int a = torus.F(5, 0), b = torus.F(5, 1), n = static_cast<int>(torus.V.rows());
+  spur.V.row(n) = 0.5 * (torus.V.row(a) + torus.V.row(b)) + Eigen::RowVector3d(0, 0, 0.3);
+  spur.F.conservativeResize(torus.F.rows() + 1, 3);
+  spur.F.row(torus.F.rows()) << b, a, n;
+  const MeshInfo s = mesh_info(spur);
+  EXPECT_EQ(s.non_manifold_edges, 1);
+  EXPECT_EQ(s.boundary_loops, 1);
+  EXPECT_TRUE(s.loop_perimeters.empty());
+  ASSERT_EQ(s.spur_lengths.size(), 1u);
+  EXPECT_NEAR(s.spur_lengths[0], ((spur.V.row(a) - spur.V.row(n)).norm() + (spur.V.row(b) - spur.V.row(n)).norm()) / s.mean_edge_length, 1e-12);
+  EXPECT_EQ(spurs(s, 6.0), 1);
+  EXPECT_EQ(s.euler_characteristic, closed.euler_characteristic);
+  // A disk's rim is one simple loop: 4 sides of 4 unit edges.
+  const MeshInfo disk = mesh_info(grid(4, 4, false, false));
+  ASSERT_EQ(disk.loop_perimeters.size(), 1u);
+  EXPECT_NEAR(disk.loop_perimeters[0], 16.0 / disk.mean_edge_length, 1e-12);
+}
+
 TEST(MeshInfo, TwoDisjointTrianglesAreTwoComponentsWithTwoLoops) {
   const MeshInfo info = mesh_info(
       make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}}, {{0, 1, 2}, {3, 4, 5}}));
@@ -188,7 +227,7 @@ TEST(MeshInfo, JsonHasEveryField) {
   EXPECT_EQ(j.at("euler_characteristic"), 2);
   EXPECT_EQ(j.at("genus"), 0.0);
   EXPECT_EQ(j.at("bbox_max"), nlohmann::json::array({1.0, 1.0, 1.0}));
-  for (const char* key : {"faces", "connected_components", "boundary_loops", "boundary_edges", "non_manifold_edges",
+  for (const char* key : {"faces", "connected_components", "boundary_loops", "boundary_edges", "loop_perimeters", "spur_lengths", "non_manifold_edges",
                           "non_manifold_vertices", "degenerate_faces", "inward_faces", "seam_vertices", "unreferenced_vertices", "surface_area",
                           "mean_edge_length", "bbox_min"})
     EXPECT_TRUE(j.contains(key)) << key;

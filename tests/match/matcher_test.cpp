@@ -953,17 +953,33 @@ TEST(Matcher, TunnelFigureIsCutOffAndMatchedAsAClean) {
 // filter (Eq. 11) and the flip check's threshold under noise, but the paper's extremities, which
 // follow the Euler characteristic. TOPKIDS kid10
 // is such a pair (two boundary loops against kid00's three): 58.7 with the filter, 5.6 without.
+// `mesh` without the faces that touch `centres` or a neighbour of one: a hole round each, its boundary
+// the centre's second ring (about 12 edges long, no pinhole: MatchOptions::pinhole_edges).
+Mesh without_two_rings(const Mesh& mesh, const std::vector<int>& centres) {
+  std::vector<char> cut(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (int c : centres) {
+    cut[static_cast<std::size_t>(c)] = 1;
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+      if ((mesh.F.row(f).array() == c).any())
+        for (int k = 0; k < 3; ++k) cut[static_cast<std::size_t>(mesh.F(f, k))] = 1;
+  }
+  std::vector<Eigen::Vector3i> kept;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    if (!cut[static_cast<std::size_t>(mesh.F(f, 0))] && !cut[static_cast<std::size_t>(mesh.F(f, 1))] &&
+        !cut[static_cast<std::size_t>(mesh.F(f, 2))])
+      kept.push_back(mesh.F.row(f));
+  Mesh out = mesh;
+  out.F.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t f = 0; f < kept.size(); ++f) out.F.row(static_cast<Eigen::Index>(f)) = kept[f];
+  return out;
+}
+
 TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   const TunnelPair p = tunnel_figure_pair();
-  Mesh holed = p.bent;
-  const int a = 0, b = holed.num_vertices() / 2;
-  std::vector<Eigen::Vector3i> kept;
-  for (Eigen::Index f = 0; f < holed.F.rows(); ++f)
-    if ((holed.F.row(f).array() != a).all() && (holed.F.row(f).array() != b).all()) kept.push_back(holed.F.row(f));
-  holed.F.resize(static_cast<Eigen::Index>(kept.size()), 3);
-  for (std::size_t f = 0; f < kept.size(); ++f) holed.F.row(static_cast<Eigen::Index>(f)) = kept[f];
+  const Mesh holed = without_two_rings(p.bent, {0, p.bent.num_vertices() / 2});
   ASSERT_EQ(mesh_info(holed).euler_characteristic, mesh_info(p.tunnel).euler_characteristic);
   ASSERT_EQ(mesh_info(holed).boundary_loops, 2);
+  ASSERT_EQ(pinholes(mesh_info(holed), MatchOptions{}.pinhole_edges), 0);
   // Both thresholds are 0.5 by default; distinct values show which one a pair gets.
   MatchOptions o;
   o.orientation_threshold = 0.45;
@@ -980,6 +996,72 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
   EXPECT_EQ(clean.orientation_threshold, 0.45);
   EXPECT_EQ(clean.rigidity_class_radii, o.rigidity_class_radii);
   EXPECT_NE(o.rigidity_class_radii, o.rigidity_class_radii_under_noise);
+}
+
+// `mesh` without face `f`, and with a stray triangle hung on an edge of face `g` (its third corner a
+// new vertex a third of an edge off the edge's midpoint): a non-manifold edge and a boundary walk
+// that does not close.
+Mesh with_pinhole_and_spur(const Mesh& mesh, Eigen::Index f, Eigen::Index g) {
+  Mesh out;
+  out.V.resize(mesh.V.rows() + 1, 3);
+  out.V.topRows(mesh.V.rows()) = mesh.V;
+  const int a = mesh.F(g, 0), b = mesh.F(g, 1), c = mesh.F(g, 2);
+  const Eigen::RowVector3d mid = 0.5 * (mesh.V.row(a) + mesh.V.row(b));
+  out.V.row(mesh.V.rows()) = mid + (mid - mesh.V.row(c)) / 3.0;
+  out.F.resize(mesh.F.rows(), 3);
+  Eigen::Index k = 0;
+  for (Eigen::Index h = 0; h < mesh.F.rows(); ++h)
+    if (h != f) out.F.row(k++) = mesh.F.row(h);
+  out.F.row(k) << b, a, static_cast<int>(mesh.V.rows());
+  return out;
+}
+
+// A missing triangle and a stray one are no topological noise: the pair is matched as the clean one
+// (the ratio filter on, the farthest-point extremities), and as precisely. Counted as holes, they
+// would switch both off (MatchOptions::pinhole_edges = 0).
+TEST(Matcher, APinholeAndAStrayTriangleCountAsNoNoise) {
+  FigureOptions options;
+  const Mesh rest = articulated_figure(options);
+  options.pose = 1.0;
+  const Mesh bent = articulated_figure(options);
+  const Mesh defective = with_pinhole_and_spur(rest, rest.num_faces() / 3, 2 * rest.num_faces() / 3);
+  const MeshInfo info = mesh_info(defective);
+  ASSERT_EQ(info.boundary_loops, 2);
+  ASSERT_EQ(info.non_manifold_edges, 1);
+  ASSERT_EQ(info.euler_characteristic, mesh_info(rest).euler_characteristic - 1);
+  std::vector<std::pair<int, int>> truth;
+  for (int v = 0; v < rest.num_vertices(); ++v) truth.emplace_back(v, v);
+  const MatchResult clean = match(rest, bent, {});
+  const MatchResult r = match(defective, bent, {});
+  EXPECT_EQ(r.pinholes, (std::array<int, 2>{1, 0}));
+  EXPECT_EQ(r.spurs, (std::array<int, 2>{1, 0}));
+  EXPECT_TRUE(r.ratio_filter);
+  EXPECT_EQ(r.extremity_rule, clean.extremity_rule);
+  EXPECT_EQ(r.orientation_threshold, clean.orientation_threshold);
+  const double d_clean = evaluate_map(bent, clean.map, truth).d_grd, d = evaluate_map(bent, r.map, truth).d_grd;
+  EXPECT_LT(d, d_clean + 0.3);
+  MatchOptions counted;
+  counted.pinhole_edges = 0;
+  const MatchResult noisy = match(defective, bent, counted);
+  EXPECT_EQ(noisy.pinholes, (std::array<int, 2>{0, 0}));
+  EXPECT_FALSE(noisy.ratio_filter);
+  EXPECT_EQ(noisy.extremity_rule, ExtremityRule::AgdMaxima);
+}
+
+// SCAPE 000->001 with one triangle missing and a stray one: 0.19 as the clean pair (RealScapePairWithinBound),
+// where either alone made it a pair under noise: 1.19 with the hole, 0.98 with the stray triangle.
+TEST(Matcher, RealScapePairWithAPinholeAndAStrayTriangleIsMatchedAsClean) {
+  const auto p = real_pair("scape", "mesh000", "mesh001", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const Mesh defective = with_pinhole_and_spur(p->source, 0, p->source.num_faces() / 2);
+  const MatchResult r = match(defective, p->target, {});
+  EXPECT_EQ(r.pinholes, (std::array<int, 2>{1, 0}));
+  EXPECT_EQ(r.spurs, (std::array<int, 2>{1, 0}));
+  EXPECT_TRUE(r.ratio_filter);
+  EXPECT_EQ(r.extremity_rule, ExtremityRule::Farthest);
+  const EvalResult e = evaluate_map(p->target, r.map, p->truth);
+  EXPECT_LT(e.d_grd, 0.5);
+  EXPECT_LT(e.unmatched_share, 0.01);
 }
 
 // SCAPE mesh001 with three tunnels (the bench's `--perturb tunnels=3,seed=1,gap=40,ratio=2.5`)

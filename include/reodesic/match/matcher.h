@@ -2,6 +2,7 @@
 // The whole method (Algorithm 1, Sections 4.1-4.9): samples and spectra on both shapes, the brute-force
 // map of the extremities with multi-initialisation and symmetric flips, the sparse map by fuzzy votes
 // over augmented paths, trim/recover/refine, and the dense map with consistency filtering.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -83,6 +84,15 @@ struct MatchOptions {
   // The dense stage's filter bounds plain geodesic distances to the triplet, which a tunnel shortens
   // on one shape only; switching off the dense one alone gives 30.3 on SCAPE with tunnels.
   bool ratio_filter_under_noise = false;
+  // Pinholes (not in the paper): holes whose boundary is at most this many mean edge lengths long (a
+  // missing triangle is 3, a missing vertex star about 6) count as closed when the two shapes'
+  // topologies are compared, for every choice above and below that follows a difference. A geodesic
+  // detours round such a hole by at most half its perimeter, about the dense map's precision; yet one
+  // missing triangle made SCAPE 000->001 a pair "under noise" (no ratio filter, AGD extremities),
+  // D_grd 0.19 -> 1.19 (NOTES.md section 66). Twice the genus (the handle count) is the same either way.
+  // A stray triangle on a non-manifold edge leaves a boundary walk that does not close (a spur); spurs
+  // as short are no boundary loop either (SCAPE 000->001 with one: 0.19 -> 0.98). 0: every hole counts.
+  double pinhole_edges = 6.0;
   int spare_count = 2;            // how many spare extremities when they are used
   bool spare_noisy_side_only = false;  // WhenTopologyDiffers: spares from the lower-Euler-characteristic shape only
   // A sparse map needs this many matches to compete in the selection by D_iso: a handful of matches
@@ -357,6 +367,8 @@ struct MatchResult {
   int spare_extremities = 0;            // as used (0 unless the topology differs, by default)
   ExtremityRule extremity_rule = ExtremityRule::Farthest;  // as used for this pair
   bool ratio_filter = true;             // Eq. (11) as used for this pair (see ratio_filter_under_noise)
+  std::array<int, 2> pinholes{};        // holes counted as closed on the source and the target (pinhole_edges)
+  std::array<int, 2> spurs{};           // spurs not counted as boundary loops (pinhole_edges)
   double rigidity_class_radii = 0;      // as used for this pair (see rigidity_class_radii_under_noise)
   double orientation_threshold = 0.5;   // the flip check's threshold as used for this pair
   std::vector<std::string> candidate_labels;  // "brute 0".."brute c-1", "flip ..." per initialisation
