@@ -261,16 +261,27 @@ Eigen::MatrixXd heat_kernel_block(const Spectrum& spectrum, double t, const std:
   return left * right;
 }
 
-Eigen::VectorXd heat_kernel_signature(const Spectrum& spectrum, const std::vector<double>& times) {
+Eigen::VectorXd heat_kernel_signature(const Spectrum& spectrum, const std::vector<double>& times, double spike_ratio) {
   if (times.empty()) throw InvalidInputError("heat_kernel_signature: no heat times");
   // k_t(v, v) = sum_l e^{-t lambda_l} phi_l(v)^2, averaged over the times: weights per eigenpair.
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(spectrum.values.size());
   for (double t : times) weight += (-t * spectrum.values.array()).exp().matrix();
   weight /= static_cast<double>(times.size());
   Eigen::VectorXd hks = spectrum.vectors.array().square().matrix() * weight;
-  // Section 4.8: divided by the maximum so that f lies in [0, 1].
-  const double top = hks.size() > 0 ? hks.maxCoeff() : 0.0;
-  if (top > 0.0) hks /= top;
+  // Section 4.8: divided by the maximum so that f lies in [0, 1]. Not in the paper: a lone spike of
+  // the HKS (the tip of a long stray triangle, whose eigenfunctions peak at its small mass: the demo's
+  // figure with a 30-edge fin has f's median at 0.008, and 58 % of it stayed unmatched, D_grd 0.16 ->
+  // 0.32) is cut to the 99th percentile. On every mesh of ../shared/data the maximum is within a few
+  // percent of that percentile, so f is the paper's there (NOTES.md section 66).
+  double top = hks.size() > 0 ? hks.maxCoeff() : 0.0;
+  if (spike_ratio > 0 && hks.size() > 0) {
+    std::vector<double> sorted(hks.data(), hks.data() + hks.size());
+    const auto k = static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(sorted.size() - 1));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    const double p99 = sorted[static_cast<std::size_t>(k)];
+    if (p99 > 0.0 && top > spike_ratio * p99) top = p99;
+  }
+  if (top > 0.0) hks = (hks / top).cwiseMin(1.0);
   return hks;
 }
 

@@ -1048,6 +1048,32 @@ TEST(Matcher, APinholeAndAStrayTriangleCountAsNoNoise) {
   EXPECT_EQ(noisy.extremity_rule, ExtremityRule::AgdMaxima);
 }
 
+// A fin, one triangle on an edge of a bumpy sphere (radius 0.7-1.3) reaching out to radius 2, takes
+// an eigenfunction that peaks at its tip. With f divided by that spike (the paper's Section 4.8) f's
+// median was 0.017, the HKS filter refused every pair, and the match failed with "no sparse map
+// found"; with the spike cut to the 99th percentile (heat_kernel_signature) the shape is matched to
+// itself at D_grd 0.83, nothing unmatched (0 without the fin).
+TEST(Matcher, AStrayFinDoesNotStopTheHksFilter) {
+  Mesh shape = icosphere(3);
+  for (int i = 0; i < shape.num_vertices(); ++i) {
+    const double x = shape.V(i, 0), y = shape.V(i, 1), z = shape.V(i, 2);
+    shape.V.row(i) *= 1.0 + 0.3 * x + 0.2 * y * y + 0.15 * x * y * z + 0.1 * z * z * z;
+  }
+  Mesh fin = shape;
+  const int a = shape.F(0, 0), b = shape.F(0, 1), tip = shape.num_vertices();
+  fin.V.conservativeResize(tip + 1, 3);
+  fin.V.row(tip) = 2.0 * (0.5 * (shape.V.row(a) + shape.V.row(b))).normalized();
+  fin.F.conservativeResize(shape.num_faces() + 1, 3);
+  fin.F.row(shape.num_faces()) << b, a, tip;
+  MatchResult r;
+  ASSERT_NO_THROW(r = match(fin, shape, {}));
+  std::vector<std::pair<int, int>> truth;
+  for (int v = 0; v < shape.num_vertices(); ++v) truth.emplace_back(v, v);
+  const EvalResult e = evaluate_map(shape, r.map, truth);
+  EXPECT_LT(e.unmatched_share, 0.05);
+  EXPECT_LT(e.d_grd, 3.0);
+}
+
 // SCAPE 000->001 with one triangle missing and a stray one: 0.19 as the clean pair (RealScapePairWithinBound),
 // where either alone made it a pair under noise: 1.19 with the hole, 0.98 with the stray triangle.
 TEST(Matcher, RealScapePairWithAPinholeAndAStrayTriangleIsMatchedAsClean) {

@@ -293,6 +293,39 @@ TEST(HeatKernelSignature, ConstantOnTheSphereAndNormalised) {
   EXPECT_THROW(heat_kernel_signature(b, {}), InvalidInputError);
 }
 
+// A fin two radii long (one triangle on an edge of the unit sphere) takes an eigenfunction that
+// peaks at its tip: divided by the maximum, f is near 0 everywhere else and the HKS filter would
+// refuse nearly every pair. The spike is cut to the 99th percentile instead; without a spike f is
+// the paper's, bit for bit.
+TEST(HeatKernelSignature, ALoneSpikeIsCutToThe99thPercentile) {
+  const Mesh sphere = icosphere(3);
+  Mesh fin = sphere;
+  const int a = sphere.F(0, 0), b = sphere.F(0, 1), tip = sphere.num_vertices();
+  fin.V.conservativeResize(tip + 1, 3);
+  fin.V.row(tip) = 3.0 * (0.5 * (sphere.V.row(a) + sphere.V.row(b))).normalized();
+  fin.F.conservativeResize(sphere.num_faces() + 1, 3);
+  fin.F.row(sphere.num_faces()) << b, a, tip;
+  const Spectrum s = spectrum_of(normalize_unit_area(fin).mesh);
+  const std::vector<double> times = default_heat_times(s);
+  const Eigen::VectorXd paper = heat_kernel_signature(s, times, 0.0), f = heat_kernel_signature(s, times);
+  auto median = [](const Eigen::VectorXd& x) {
+    std::vector<double> v(x.data(), x.data() + x.size());
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  Eigen::Index top = 0;
+  paper.maxCoeff(&top);
+  EXPECT_EQ(top, tip);
+  EXPECT_LT(median(paper), 0.05);
+  EXPECT_GT(median(f), 0.9);  // the sphere's points look alike again
+  EXPECT_DOUBLE_EQ(f.maxCoeff(), 1.0);
+  EXPECT_DOUBLE_EQ(f(tip), 1.0);
+  // No spike, no change.
+  const Spectrum c = spectrum_of(normalize_unit_area(bumpy(3)).mesh);
+  const std::vector<double> tc = default_heat_times(c);
+  EXPECT_EQ(heat_kernel_signature(c, tc), heat_kernel_signature(c, tc, 0.0));
+}
+
 TEST(DefaultHeatTimes, LogSpacedInTheLowerHalf) {
   const Spectrum& s = sphere5_spectrum();
   const std::vector<double> t = default_heat_times(s, 5, 0.5);

@@ -48,7 +48,10 @@ Eigen::MatrixXd heat_kernel_block(const Spectrum& spectrum, double t, const std:
                                   const std::vector<int>& refs);
 
 // Heat kernel signature k_t(v, v) for every vertex, averaged over `times` and divided by its maximum
-// so that it lies in [0, 1] (the descriptor f of the HKS filter, Section 4.8).
-Eigen::VectorXd heat_kernel_signature(const Spectrum& spectrum, const std::vector<double>& times);
+// so that it lies in [0, 1] (the descriptor f of the HKS filter, Section 4.8). A lone spike, a maximum
+// more than `spike_ratio` times the 99th percentile, would squash every other value towards 0: then
+// f is divided by that percentile instead and clamped at 1 (0: always the maximum, the paper's).
+Eigen::VectorXd heat_kernel_signature(const Spectrum& spectrum, const std::vector<double>& times,
+                                      double spike_ratio = 2.0);
 
 }  // namespace reodesic
