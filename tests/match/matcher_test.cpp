@@ -285,22 +285,21 @@ TEST(Matcher, RejectsShapesTooSmallForTheSamples) {
 // Shapes too far from isometric for any sparse map (a sphere against itself with a large fin on one
 // edge: the fin's HKS and distances match nothing) are a clear error naming the pair, not a crash or
 // a map from nothing.
+// (A sphere with a long fin did this until the HKS spike was cut, AStrayFinDoesNotStopTheHksFilter;
+// here an HKS tolerance no two shapes meet does.)
 TEST(Matcher, NamesThePairWhenNoSparseMapSurvivesTheFilters) {
   const Mesh sphere = icosphere(3);
-  Mesh fin = sphere;
-  const auto n = fin.V.rows();
-  fin.V.conservativeResize(n + 1, 3);
-  fin.V.row(n) << 0, 0, 3;
-  fin.F.conservativeResize(fin.F.rows() + 1, 3);
-  fin.F.row(fin.F.rows() - 1) << sphere.F(0, 0), sphere.F(0, 1), static_cast<int>(n);
+  Mesh bumpy = sphere;
+  for (int i = 0; i < bumpy.num_vertices(); ++i) bumpy.V.row(i) *= 1.0 + 0.3 * bumpy.V(i, 0) + 0.2 * bumpy.V(i, 1) * bumpy.V(i, 1);
   MatchOptions named;
-  named.source_name = "fin.off";
+  named.source_name = "bumpy.off";
   named.target_name = "sphere.off";
+  named.sparse.filter.hks_tolerance = 1e-12;
   try {
-    match(fin, sphere, named);
+    match(bumpy, sphere, named);
     ADD_FAILURE() << "no error";
   } catch (const InvalidInputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("fin.off -> sphere.off: no sparse map found", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bumpy.off -> sphere.off: no sparse map found", 0), 0u) << e.what();
   }
 }
 
@@ -1072,6 +1071,29 @@ TEST(Matcher, AStrayFinDoesNotStopTheHksFilter) {
   const EvalResult e = evaluate_map(shape, r.map, truth);
   EXPECT_LT(e.unmatched_share, 0.05);
   EXPECT_LT(e.d_grd, 3.0);
+}
+
+// SCAPE 000->001 with 297 source vertices moved onto the middle of an opposite edge (every 83rd face,
+// none sharing a vertex): 291 slivers of zero area but for rounding. Their cotangents of +-1e5 had
+// tied each such vertex to its edge and bent the spectrum: D_grd 1.25 against the clean pair's 0.19.
+// Left out of the Laplacian as zero-area faces are: 0.76 (NOTES.md section 66).
+TEST(Matcher, RealScapePairWithSliversOfZeroAreaButForRounding) {
+  const auto p = real_pair("scape", "mesh000", "mesh001", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  Mesh slivers = p->source;
+  std::vector<char> moved(static_cast<std::size_t>(slivers.num_vertices()), 0);
+  int count = 0;
+  for (Eigen::Index f = 0; f < slivers.F.rows(); f += 83) {
+    const int a = slivers.F(f, 0), b = slivers.F(f, 1), c = slivers.F(f, 2);
+    if (moved[static_cast<std::size_t>(a)] || moved[static_cast<std::size_t>(b)] || moved[static_cast<std::size_t>(c)]) continue;
+    slivers.V.row(a) = 0.5 * (slivers.V.row(b) + slivers.V.row(c));
+    moved[static_cast<std::size_t>(a)] = 1;
+    ++count;
+  }
+  ASSERT_GT(count, 250);
+  ASSERT_GT(mesh_info(slivers).degenerate_faces, 250);
+  const EvalResult e = evaluate_map(p->target, match(slivers, p->target, {}).map, p->truth);
+  EXPECT_LT(e.d_grd, 1.0);
 }
 
 // SCAPE 000->001 with one triangle missing and a stray one: 0.19 as the clean pair (RealScapePairWithinBound),

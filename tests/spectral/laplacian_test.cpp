@@ -121,6 +121,27 @@ TEST(CotanLaplacian, DegenerateTrianglesGiveFiniteOperators) {
   EXPECT_NEAR(A.sum(), surface_area(m), 1e-9);
 }
 
+// A vertex moved onto the middle of an edge, as mesh tools leave them, makes a triangle whose area is
+// zero but for rounding. It contributes nothing, as an exactly collinear one does: the operator is
+// the one without that face, where its cotangents of +-1e5 would have tied the vertex to the edge.
+TEST(CotanLaplacian, ASliverZeroButForRoundingContributesNothing) {
+  Mesh m = grid(4, 4);
+  const int n0 = m.num_vertices();
+  Mesh without = m;
+  without.V.conservativeResize(n0 + 1, 3);
+  const Eigen::RowVector3d a(0.1, 0.3, 0.7), b(1.3, 0.4, 0.2);
+  without.V.row(n0) = 0.5 * (a + b);
+  ASSERT_GT((a - without.V.row(n0)).cross(b - without.V.row(n0)).norm(), 0.0);  // not exactly collinear
+  m = without;
+  m.V.conservativeResize(n0 + 3, 3);
+  m.V.row(n0 + 1) = a;
+  m.V.row(n0 + 2) = b;
+  without.V = m.V;
+  m.F.conservativeResize(m.num_faces() + 1, 3);
+  m.F.row(m.num_faces() - 1) << n0 + 1, n0, n0 + 2;
+  EXPECT_EQ(max_abs(cotan_laplacian(m) - cotan_laplacian(without)), 0.0);
+}
+
 TEST(CotanLaplacian, NonManifoldEdgeSumsAllTriangles) {
   // Three triangles on one edge (0,1): its weight is the sum of the three halves of cotangents.
   Mesh m;
