@@ -11,6 +11,7 @@
 
 #include "reodesic/core/errors.h"
 #include "reodesic/io/mesh_io.h"
+#include "../match/test_shapes.h"
 
 namespace reodesic {
 namespace {
@@ -133,12 +134,8 @@ TEST(MeshInfo, HolePerimetersAndSpurs) {
   EXPECT_EQ(pinholes(h, 0.99 * h.loop_perimeters[0]), 0);
   EXPECT_EQ(h.euler_characteristic, closed.euler_characteristic - 1);
   // A stray triangle on edge (a, b) of face 5: two boundary edges that do not close.
-  Mesh spur = torus;
-  spur.V.conservativeResize(torus.V.rows() + 1, 3);
   const int a = torus.F(5, 0), b = torus.F(5, 1), n = static_cast<int>(torus.V.rows());
-  spur.V.row(n) = 0.5 * (torus.V.row(a) + torus.V.row(b)) + Eigen::RowVector3d(0, 0, 0.3);
-  spur.F.conservativeResize(torus.F.rows() + 1, 3);
-  spur.F.row(torus.F.rows()) << b, a, n;
+  const Mesh spur = test::with_fin(torus, 5, test::edge_midpoint(torus, 5) + Eigen::RowVector3d(0, 0, 0.3));
   const MeshInfo s = mesh_info(spur);
   EXPECT_EQ(s.non_manifold_edges, 1);
   EXPECT_EQ(s.boundary_loops, 1);

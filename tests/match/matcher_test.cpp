@@ -795,18 +795,28 @@ TunnelPair tunnel_figure_pair() {
   return p;
 }
 
+// The demo's clean pair, rest pose against bent pose, and its truth (the identity).
+struct FigurePair {
+  Mesh rest, bent;
+  std::vector<std::pair<int, int>> truth;
+};
+FigurePair figure_pair() {
+  FigurePair p;
+  FigureOptions options;
+  p.rest = articulated_figure(options);
+  options.pose = 1.0;
+  p.bent = articulated_figure(options);
+  for (int v = 0; v < p.rest.num_vertices(); ++v) p.truth.emplace_back(v, v);
+  return p;
+}
+
 // The demo's clean pair (rest pose against bent pose, the README's first command). Its limbs are
 // near rigid tubes, so every candidate's extremity rigidity is about 0; among the right placements two
 // polished badly (rigidity 0.065), and with a class's mean rigidity those two let a flip win (D_grd
 // 44.0; NOTES.md section 41). With the median the right map wins.
 TEST(Matcher, DemoFigurePairIsRight) {
-  FigureOptions options;
-  const Mesh rest = articulated_figure(options);
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
-  std::vector<std::pair<int, int>> truth;
-  for (int v = 0; v < rest.num_vertices(); ++v) truth.emplace_back(v, v);
-  const EvalResult e = evaluate_map(bent, match(rest, bent, {}).map, truth);
+  const FigurePair p = figure_pair();
+  const EvalResult e = evaluate_map(p.bent, match(p.rest, p.bent, {}).map, p.truth);
   EXPECT_LT(e.d_grd, 2.0);
   EXPECT_LT(e.unmatched_share, 0.02);
 }
@@ -998,20 +1008,15 @@ TEST(Matcher, ADifferentNumberOfHolesCountsAsNoiseForTheFiltersOnly) {
 }
 
 // `mesh` without face `f`, and with a stray triangle hung on an edge of face `g` (its third corner a
-// new vertex a third of an edge off the edge's midpoint): a non-manifold edge and a boundary walk
-// that does not close.
+// new vertex a third of the face's height off the edge's midpoint): a non-manifold edge and a boundary
+// walk that does not close.
 Mesh with_pinhole_and_spur(const Mesh& mesh, Eigen::Index f, Eigen::Index g) {
-  Mesh out;
-  out.V.resize(mesh.V.rows() + 1, 3);
-  out.V.topRows(mesh.V.rows()) = mesh.V;
-  const int a = mesh.F(g, 0), b = mesh.F(g, 1), c = mesh.F(g, 2);
-  const Eigen::RowVector3d mid = 0.5 * (mesh.V.row(a) + mesh.V.row(b));
-  out.V.row(mesh.V.rows()) = mid + (mid - mesh.V.row(c)) / 3.0;
-  out.F.resize(mesh.F.rows(), 3);
+  const Eigen::RowVector3d mid = test::edge_midpoint(mesh, g);
+  Mesh out = test::with_fin(mesh, g, mid + (mid - mesh.V.row(mesh.F(g, 2))) / 3.0);
   Eigen::Index k = 0;
-  for (Eigen::Index h = 0; h < mesh.F.rows(); ++h)
-    if (h != f) out.F.row(k++) = mesh.F.row(h);
-  out.F.row(k) << b, a, static_cast<int>(mesh.V.rows());
+  for (Eigen::Index h = 0; h < out.F.rows(); ++h)
+    if (h != f) out.F.row(k++) = out.F.row(h);
+  out.F.conservativeResize(k, 3);
   return out;
 }
 
@@ -1019,17 +1024,14 @@ Mesh with_pinhole_and_spur(const Mesh& mesh, Eigen::Index f, Eigen::Index g) {
 // (the ratio filter on, the farthest-point extremities), and as precisely. Counted as holes, they
 // would switch both off (MatchOptions::pinhole_edges = 0).
 TEST(Matcher, APinholeAndAStrayTriangleCountAsNoNoise) {
-  FigureOptions options;
-  const Mesh rest = articulated_figure(options);
-  options.pose = 1.0;
-  const Mesh bent = articulated_figure(options);
+  const FigurePair p = figure_pair();
+  const Mesh &rest = p.rest, &bent = p.bent;
+  const auto& truth = p.truth;
   const Mesh defective = with_pinhole_and_spur(rest, rest.num_faces() / 3, 2 * rest.num_faces() / 3);
   const MeshInfo info = mesh_info(defective);
   ASSERT_EQ(info.boundary_loops, 2);
   ASSERT_EQ(info.non_manifold_edges, 1);
   ASSERT_EQ(info.euler_characteristic, mesh_info(rest).euler_characteristic - 1);
-  std::vector<std::pair<int, int>> truth;
-  for (int v = 0; v < rest.num_vertices(); ++v) truth.emplace_back(v, v);
   const MatchResult clean = match(rest, bent, {});
   const MatchResult r = match(defective, bent, {});
   EXPECT_EQ(r.pinholes, (std::array<int, 2>{1, 0}));
@@ -1058,12 +1060,7 @@ TEST(Matcher, AStrayFinDoesNotStopTheHksFilter) {
     const double x = shape.V(i, 0), y = shape.V(i, 1), z = shape.V(i, 2);
     shape.V.row(i) *= 1.0 + 0.3 * x + 0.2 * y * y + 0.15 * x * y * z + 0.1 * z * z * z;
   }
-  Mesh fin = shape;
-  const int a = shape.F(0, 0), b = shape.F(0, 1), tip = shape.num_vertices();
-  fin.V.conservativeResize(tip + 1, 3);
-  fin.V.row(tip) = 2.0 * (0.5 * (shape.V.row(a) + shape.V.row(b))).normalized();
-  fin.F.conservativeResize(shape.num_faces() + 1, 3);
-  fin.F.row(shape.num_faces()) << b, a, tip;
+  const Mesh fin = test::with_fin(shape, 0, 2.0 * test::edge_midpoint(shape, 0).normalized());
   MatchResult r;
   ASSERT_NO_THROW(r = match(fin, shape, {}));
   std::vector<std::pair<int, int>> truth;

@@ -132,4 +132,21 @@ inline TunnelledFigure tunnelled_figure() {
   return f;
 }
 
+// `mesh` with a stray triangle hung on the edge from corner 0 to corner 1 of face `f`, its third
+// corner a new vertex (the last) at `tip`: a non-manifold edge where that edge had two faces.
+inline Mesh with_fin(const Mesh& mesh, Eigen::Index f, const Eigen::RowVector3d& tip) {
+  Mesh out = mesh;
+  const int a = mesh.F(f, 0), b = mesh.F(f, 1), n = mesh.num_vertices();
+  out.V.conservativeResize(n + 1, 3);
+  out.V.row(n) = tip;
+  out.F.conservativeResize(mesh.num_faces() + 1, 3);
+  out.F.row(mesh.num_faces()) << b, a, n;
+  return out;
+}
+
+// The midpoint of the edge from corner 0 to corner 1 of face `f`.
+inline Eigen::RowVector3d edge_midpoint(const Mesh& mesh, Eigen::Index f) {
+  return 0.5 * (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)));
+}
+
 }  // namespace reodesic::test

@@ -16,6 +16,7 @@
 #include "reodesic/io/mesh_io.h"
 #include "reodesic/shapes/procedural.h"
 #include "reodesic/spectral/laplacian.h"
+#include "../match/test_shapes.h"
 
 namespace reodesic {
 namespace {
@@ -299,12 +300,8 @@ TEST(HeatKernelSignature, ConstantOnTheSphereAndNormalised) {
 // the paper's, bit for bit.
 TEST(HeatKernelSignature, ALoneSpikeIsCutToThe99thPercentile) {
   const Mesh sphere = icosphere(3);
-  Mesh fin = sphere;
-  const int a = sphere.F(0, 0), b = sphere.F(0, 1), tip = sphere.num_vertices();
-  fin.V.conservativeResize(tip + 1, 3);
-  fin.V.row(tip) = 3.0 * (0.5 * (sphere.V.row(a) + sphere.V.row(b))).normalized();
-  fin.F.conservativeResize(sphere.num_faces() + 1, 3);
-  fin.F.row(sphere.num_faces()) << b, a, tip;
+  const int tip = sphere.num_vertices();
+  const Mesh fin = test::with_fin(sphere, 0, 3.0 * test::edge_midpoint(sphere, 0).normalized());
   const Spectrum s = spectrum_of(normalize_unit_area(fin).mesh);
   const std::vector<double> times = default_heat_times(s);
   const Eigen::VectorXd paper = heat_kernel_signature(s, times, 0.0), f = heat_kernel_signature(s, times);
