@@ -36,26 +36,21 @@ void run_info(const InfoOptions& opt) {
   count("connected components", info.connected_components);
   count("boundary loops", info.boundary_loops);
   count("boundary edges", info.boundary_edges);
-  if (!info.loop_perimeters.empty()) {
-    // The matcher counts the shortest holes as closed (MatchOptions::pinhole_edges).
-    const double pin = MatchOptions{}.pinhole_edges;
-    const int n = pinholes(info, pin);
+  // The matcher counts the shortest holes as closed, and as short walks as no loop (pinhole_edges).
+  const double pin = MatchOptions{}.pinhole_edges;
+  auto lengths = [](const std::vector<double>& l) {
     std::vector<std::string> shown;
-    for (std::size_t k = 0; k < info.loop_perimeters.size() && k < 8; ++k) shown.push_back(fmt::format("{:.1f}", info.loop_perimeters[k]));
-    row("hole perimeters", fmt::format("{}{} mean edges{}", fmt::join(shown, ", "), info.loop_perimeters.size() > 8 ? ", ..." : "",
-                                       n > 0 ? fmt::format(" ({} pinhole{} of at most {:g}: the matcher counts {} as closed)", n,
-                                                           n > 1 ? "s" : "", pin, n > 1 ? "them" : "it")
-                                             : ""));
-  }
-  if (!info.spur_lengths.empty()) {
-    const double pin = MatchOptions{}.pinhole_edges;
-    const int n = spurs(info, pin);
-    std::vector<std::string> shown;
-    for (std::size_t k = 0; k < info.spur_lengths.size() && k < 8; ++k) shown.push_back(fmt::format("{:.1f}", info.spur_lengths[k]));
-    row("open boundary walks", fmt::format("{}{} mean edges (stuck at a non-manifold edge){}", fmt::join(shown, ", "),
-                                           info.spur_lengths.size() > 8 ? ", ..." : "",
-                                           n > 0 ? fmt::format("; the matcher counts {} of at most {:g} as no boundary loop", n, pin) : ""));
-  }
+    for (std::size_t k = 0; k < l.size() && k < 8; ++k) shown.push_back(fmt::format("{:.1f}", l[k]));
+    return fmt::format("{}{} mean edges", fmt::join(shown, ", "), l.size() > 8 ? ", ..." : "");
+  };
+  if (const int n = pinholes(info, pin); !info.loop_perimeters.empty())
+    row("hole perimeters", lengths(info.loop_perimeters) +
+                               (n > 0 ? fmt::format(" ({} pinhole{} of at most {:g}: the matcher counts {} as closed)", n,
+                                                    n > 1 ? "s" : "", pin, n > 1 ? "them" : "it")
+                                      : ""));
+  if (const int n = spurs(info, pin); !info.spur_lengths.empty())
+    row("open boundary walks", lengths(info.spur_lengths) + " (stuck at a non-manifold edge)" +
+                                   (n > 0 ? fmt::format("; the matcher counts {} of at most {:g} as no boundary loop", n, pin) : ""));
   count("euler characteristic", info.euler_characteristic);
   // (2C - chi - B) / 2 counts handles on a manifold; a non-manifold vertex or edge (two sheets pinched
   // together, as on SCAPE mesh008) shifts chi, and the formula then gives no whole number.

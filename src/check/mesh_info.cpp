@@ -11,6 +11,7 @@
 
 #include "reodesic/core/disjoint_sets.h"
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/degenerate.h"
 #include "reodesic/geometry/edge_faces.h"
 #include "reodesic/geometry/orient.h"
 #include "reodesic/geometry/weld.h"
@@ -139,16 +140,14 @@ MeshInfo mesh_info(const Mesh& mesh) {
   info.euler_characteristic = referenced - info.edges + nf;
   info.genus = (2.0 * info.connected_components - info.euler_characteristic - info.boundary_loops) / 2.0;
 
-  // Areas and degenerate faces. "Zero area" is relative to the face's own size, so it does not depend
-  // on the units: twice the area at most 1e-12 times the longest edge squared (a height a trillionth
-  // of the base), or a corner repeated.
+  // Areas and degenerate faces: zero area relative to the face's own size (zero_area_triangle), or a
+  // corner repeated.
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
     const double twice_area = (b - a).cross(c - a).norm();
     info.surface_area += 0.5 * twice_area;
-    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     const bool repeated = F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2);
-    if (repeated || twice_area <= 1e-12 * longest2) ++info.degenerate_faces;
+    if (repeated || zero_area_triangle(a, b, c, twice_area)) ++info.degenerate_faces;
   }
 
   const std::vector<char> pinched = pinched_vertices(mesh);

@@ -121,10 +121,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   const MeshInfo info_s = info_s_in ? *info_s_in : mesh_info(source), info_t = info_t_in ? *info_t_in : mesh_info(target);
   // Pinholes count as closed (MatchOptions::pinhole_edges): a cap adds a face to chi and takes a
   // boundary loop away, so twice the genus below does not change.
-  r.pinholes = {o.pinhole_edges > 0 ? pinholes(info_s, o.pinhole_edges) : 0,
-                o.pinhole_edges > 0 ? pinholes(info_t, o.pinhole_edges) : 0};
+  // (At pinhole_edges 0 none counts: every hole and walk is longer.)
+  r.pinholes = {pinholes(info_s, o.pinhole_edges), pinholes(info_t, o.pinhole_edges)};
+  r.spurs = {spurs(info_s, o.pinhole_edges), spurs(info_t, o.pinhole_edges)};
   const int chi_s = info_s.euler_characteristic + r.pinholes[0], chi_t = info_t.euler_characteristic + r.pinholes[1];
-  r.spurs = {o.pinhole_edges > 0 ? spurs(info_s, o.pinhole_edges) : 0, o.pinhole_edges > 0 ? spurs(info_t, o.pinhole_edges) : 0};
   const int loops_s = info_s.boundary_loops - r.pinholes[0] - r.spurs[0],
             loops_t = info_t.boundary_loops - r.pinholes[1] - r.spurs[1];
   // A handle (tunnel, glue) changes the Euler characteristic: the extremities' rule and the spares

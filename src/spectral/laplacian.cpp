@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geometry/degenerate.h"
 
 namespace reodesic {
 
@@ -46,14 +47,12 @@ Eigen::SparseMatrix<double> cotan_laplacian(const Mesh& mesh) {
                                   mesh.V.row(idx[2]).transpose()};
     // |cross| is twice the area and is the same at every corner; a zero-area triangle has no
     // well-defined angles and contributes nothing. Nor does one that is zero-area but for rounding
-    // (twice the area at most 1e-12 times its longest edge squared, a height a trillionth of that
-    // edge: `reodesic info`'s "degenerate faces"): its angles of 0 and 180 degrees would give
-    // cotangents of +-1e5 (the clamp below), a stiff constraint that bends the spectrum (SCAPE mesh000
-    // with 287 vertices moved onto an opposite edge: lambda_1 4.69 -> 4.84, D_grd 0.19 -> 1.75;
-    // NOTES.md section 66).
+    // (zero_area_triangle: `reodesic info`'s "degenerate faces"): its angles of 0 and 180 degrees
+    // would give cotangents of +-1e5 (the clamp below), a stiff constraint that bends the spectrum
+    // (SCAPE mesh000 with 287 vertices moved onto an opposite edge: lambda_1 4.69 -> 4.84, D_grd 0.19
+    // -> 1.75; NOTES.md section 66).
     const double twice_area = (p[1] - p[0]).cross(p[2] - p[0]).norm();
-    const double longest2 = std::max({(p[1] - p[0]).squaredNorm(), (p[2] - p[1]).squaredNorm(), (p[0] - p[2]).squaredNorm()});
-    if (!(twice_area > 1e-12 * longest2)) continue;
+    if (zero_area_triangle(p[0], p[1], p[2], twice_area)) continue;
     for (int c = 0; c < 3; ++c) {
       const int j = idx[(c + 1) % 3], k = idx[(c + 2) % 3];
       // Edge (j, k) faces the angle at corner c: cot = (u . v) / |u x v| with u, v the corner's edges.
