@@ -20,6 +20,11 @@ namespace {
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+void normalise_row(RowMatrixXf& H, int v) {
+  const float n = H.row(v).norm();
+  if (n > 0) H.row(v) /= n;
+}
+
 // Heat vectors of every vertex towards the anchors (Eq. 9 with phi'_robust in place of the triplet,
 // Section 4.7), or geodesic vectors; each row scaled to unit length.
 RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat, bool normalise) {
@@ -39,10 +44,7 @@ RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& ancho
     }
   }
   if (normalise)
-    for (int v = 0; v < V; ++v) {
-      const float n = H.row(v).norm();
-      if (n > 0) H.row(v) /= n;
-    }
+    for (int v = 0; v < V; ++v) normalise_row(H, v);
   return H;
 }
 
@@ -71,13 +73,14 @@ float trimmed_l1(const float* a, const float* b, int D, float keep) {
 // Weights of each row's anchors, w_k = (sigma / (a_k + sigma))^p normalised to sum 1: a near-isometry
 // changes a geodesic distance in proportion to its length, so a far anchor's distance pins the vertex
 // less precisely than a near one's. Once per vertex, not per compared pair.
+void weight_row(const RowMatrixXf& H, RowMatrixXf& W, Eigen::Index v, float sigma, float power) {
+  for (Eigen::Index d = 0; d < H.cols(); ++d) W(v, d) = std::pow(sigma / (H(v, d) + sigma), power);
+  const float sum = W.row(v).sum();
+  if (sum > 0) W.row(v) /= sum;
+}
 RowMatrixXf anchor_weights(const RowMatrixXf& H, float sigma, float power) {
   RowMatrixXf W(H.rows(), H.cols());
-  for (Eigen::Index v = 0; v < H.rows(); ++v) {
-    for (Eigen::Index d = 0; d < H.cols(); ++d) W(v, d) = std::pow(sigma / (H(v, d) + sigma), power);
-    const float sum = W.row(v).sum();
-    if (sum > 0) W.row(v) /= sum;
-  }
+  for (Eigen::Index v = 0; v < H.rows(); ++v) weight_row(H, W, v, sigma, power);
   return W;
 }
 
@@ -93,8 +96,11 @@ float weighted_l1(const float* a, const float* b, const float* w, int D) {
 // distance hand over the band directly; the other two are checked per vertex.
 class TripletIndex {
  public:
-  TripletIndex(const ShapeData& shape, const std::array<int, 3>& anchors) : V_(shape.num_vertices()) {
+  // `sorted`: the vertices sorted for candidates(); compatible() alone needs no sorting (with
+  // AnchorDistances the candidates come from AnchorSpaceIndex).
+  TripletIndex(const ShapeData& shape, const std::array<int, 3>& anchors, bool sorted) : V_(shape.num_vertices()) {
     for (int k = 0; k < 3; ++k) g_[static_cast<std::size_t>(k)] = shape.row(anchors[static_cast<std::size_t>(k)]);
+    if (!sorted) return;
     order_.resize(static_cast<std::size_t>(V_));
     std::iota(order_.begin(), order_.end(), 0);
     std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) { return g_[0][a] < g_[0][b]; });
@@ -114,6 +120,7 @@ class TripletIndex {
   template <class Accept>
   void candidates(const std::array<double, 3>& query, double rho, double slack, Accept&& accept,
                   std::vector<int>& out) const {
+    if (order_.size() != static_cast<std::size_t>(V_)) throw Error("internal: TripletIndex::candidates on an unsorted index");
     out.clear();
     if (!std::isfinite(query[0]) || !std::isfinite(query[1]) || !std::isfinite(query[2])) return;
     auto band = [&](double d) { return std::pair{rho * (d + slack) - slack, (d + slack) / rho - slack}; };
@@ -284,6 +291,88 @@ class Shortcuts {
   std::array<Side, 2> side_;
 };
 
+// One shape's vectors towards the anchors and, as queries, their anchor weights (DenseOptions::
+// anchor_weight_power, with the shortcut masks). `all`: every vertex's at once. Otherwise (geodesic
+// vectors, whose rows are each their own vertex's) rows are filled in as the matching asks for them,
+// the same numbers as the whole table's: matched at its 50 samples (the selection's flip checks),
+// the dense map of a SCAPE pair reads a few hundred of its 12,500 rows.
+class AnchorVectors {
+ public:
+  AnchorVectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat, bool normalise, bool weighted,
+                float sigma, float power, const Shortcuts* shortcuts, int side, bool all)
+      : normalise_(normalise), weighted_(weighted), sigma_(sigma), power_(power), shortcuts_(shortcuts), side_(side), all_(all) {
+    if (all) {
+      H_ = anchor_vectors(shape, anchors, heat, normalise);
+      if (weighted) {
+        W_ = anchor_weights(H_, sigma, power);
+        if (shortcuts) tbb::parallel_for(0, static_cast<int>(W_.rows()), [&](int v) { mask_row(v); });
+      }
+      return;
+    }
+    if (heat) throw Error("internal: heat vectors come as whole columns (AnchorVectors needs `all`)");
+    for (int a : anchors) g_.push_back(shape.row(a));
+    H_.resize(shape.num_vertices(), static_cast<Eigen::Index>(anchors.size()));
+    have_h_.assign(static_cast<std::size_t>(shape.num_vertices()), 0);
+    if (weighted) {
+      W_.resize(H_.rows(), H_.cols());
+      have_w_.assign(have_h_.size(), 0);
+    }
+  }
+  int dimension() const { return static_cast<int>(H_.cols()); }
+  // Fills in the vectors of `rows` (repeats allowed) that are missing; not thread-safe.
+  void require(std::span<const int> rows) {
+    if (all_) return;
+    const std::vector<int> missing = take_missing(rows, have_h_);
+    tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
+      const int v = missing[k];
+      for (std::size_t a = 0; a < g_.size(); ++a) {
+        const double d = g_[a][v];
+        H_(v, static_cast<Eigen::Index>(a)) = static_cast<float>(std::isfinite(d) ? d : 0.0);
+      }
+      if (normalise_) normalise_row(H_, v);
+    });
+  }
+  // Fills in the weights of `rows` as queries (and their vectors).
+  void require_weights(std::span<const int> rows) {
+    require(rows);
+    if (all_ || !weighted_) return;
+    const std::vector<int> missing = take_missing(rows, have_w_);
+    tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
+      weight_row(H_, W_, missing[k], sigma_, power_);
+      if (shortcuts_) mask_row(missing[k]);
+    });
+  }
+  const float* vector(int v) const { return H_.row(v).data(); }
+  const float* weights(int v) const { return W_.row(v).data(); }
+
+ private:
+  // A vertex gives the anchors the noise shortened from it no weight (the others' sum to 1 again).
+  void mask_row(int v) {
+    if (!shortcuts_->any(side_, v)) return;
+    for (Eigen::Index d = 0; d < W_.cols(); ++d)
+      if (shortcuts_->ignores(side_, v, static_cast<int>(d))) W_(v, d) = 0;
+    const float sum = W_.row(v).sum();
+    if (sum > 0) W_.row(v) /= sum;
+  }
+  static std::vector<int> take_missing(std::span<const int> rows, std::vector<char>& have) {
+    std::vector<int> missing;
+    for (int v : rows)
+      if (!have[static_cast<std::size_t>(v)]) {
+        have[static_cast<std::size_t>(v)] = 1;
+        missing.push_back(v);
+      }
+    return missing;
+  }
+  bool normalise_, weighted_;
+  float sigma_, power_;
+  const Shortcuts* shortcuts_;
+  int side_;
+  bool all_;
+  std::vector<const double*> g_;
+  RowMatrixXf H_, W_;
+  std::vector<char> have_h_, have_w_;
+};
+
 // DenseOptions::refine_anchors: each matched image moves, within a geodesic ball around it, to the
 // vertex that best fits the distances to the images of the vertex's nearest anchors.
 void refine_locally(const ShapeData& S, const ShapeData& T, const SparseMap& anchors, const DenseOptions& options,
@@ -373,46 +462,30 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
   }
   const bool raw = options.descriptor == DenseDescriptor::AnchorDistances;
   const bool heat = options.descriptor == DenseDescriptor::Heat;
-  const RowMatrixXf HS = anchor_vectors(S, anchor_s, heat, !raw);
-  const RowMatrixXf HT = anchor_vectors(T, anchor_t, heat, !raw);
   const float keep = static_cast<float>(options.trim_keep);
   std::unique_ptr<Shortcuts> shortcuts;
   if (raw && options.shortcut_sign != 0 && keep >= 1) shortcuts = std::make_unique<Shortcuts>(S, T, anchor_s, anchor_t, options);
   const bool weighted = raw && (options.anchor_weight_power > 0 || shortcuts) && keep >= 1;
-  RowMatrixXf WS, WT;
-  if (weighted) {
-    const float sigma = static_cast<float>(S.sampling_radius), power = static_cast<float>(options.anchor_weight_power);
-    WS = anchor_weights(HS, sigma, power);
-    WT = anchor_weights(HT, sigma, power);
-  }
-  // A vertex gives the anchors the noise shortened from it no weight (the others' sum to 1 again).
-  if (shortcuts) {
-    auto mask = [&](RowMatrixXf& W, int shape) {
-      tbb::parallel_for(Eigen::Index{0}, W.rows(), [&](Eigen::Index v) {
-        if (!shortcuts->any(shape, static_cast<int>(v))) return;
-        for (Eigen::Index d = 0; d < W.cols(); ++d)
-          if (shortcuts->ignores(shape, static_cast<int>(v), static_cast<int>(d))) W(v, d) = 0;
-        const float sum = W.row(v).sum();
-        if (sum > 0) W.row(v) /= sum;
-      });
-    };
-    mask(WS, 0);
-    mask(WT, 1);
-  }
-  const int D = static_cast<int>(HS.cols());
+  // With `only`, geodesic vectors are filled in as they are read (AnchorVectors); heat vectors and the
+  // full map take every vertex's.
+  const bool lazy = !only.empty() && !heat;
+  const float sigma = static_cast<float>(S.sampling_radius), power = static_cast<float>(options.anchor_weight_power);
+  AnchorVectors HS(S, anchor_s, heat, !raw, weighted, sigma, power, shortcuts.get(), 0, !lazy);
+  AnchorVectors HT(T, anchor_t, heat, !raw, weighted, sigma, power, shortcuts.get(), 1, !lazy);
+  const int D = HS.dimension();
   // Query vertex v of S against w of T, or (backward) w of T against v of S; the query's weights.
   auto forward = [&](int v, int w, float bound) {
-    if (weighted) return weighted_l1(HS.row(v).data(), HT.row(w).data(), WS.row(v).data(), D);
-    return raw ? trimmed_l1(HS.row(v).data(), HT.row(w).data(), D, keep) : linf(HS.row(v).data(), HT.row(w).data(), D, bound);
+    if (weighted) return weighted_l1(HS.vector(v), HT.vector(w), HS.weights(v), D);
+    return raw ? trimmed_l1(HS.vector(v), HT.vector(w), D, keep) : linf(HS.vector(v), HT.vector(w), D, bound);
   };
   auto backward = [&](int w, int v, float bound) {
-    if (weighted) return weighted_l1(HT.row(w).data(), HS.row(v).data(), WT.row(w).data(), D);
-    return raw ? trimmed_l1(HT.row(w).data(), HS.row(v).data(), D, keep) : linf(HT.row(w).data(), HS.row(v).data(), D, bound);
+    if (weighted) return weighted_l1(HT.vector(w), HS.vector(v), HT.weights(w), D);
+    return raw ? trimmed_l1(HT.vector(w), HS.vector(v), D, keep) : linf(HT.vector(w), HS.vector(v), D, bound);
   };
 
   const std::array<int, 3> ta{triplet[0].source, triplet[1].source, triplet[2].source};
   const std::array<int, 3> tb{triplet[0].target, triplet[1].target, triplet[2].target};
-  const TripletIndex index_t(T, tb), index_s(S, ta);
+  const TripletIndex index_t(T, tb, !raw), index_s(S, ta, !raw);
   const FilterOptions& f = options.filter;
   const double slack = f.ratio_slack_edges * T.mean_edge;
   const double rho = f.reodesic_filter ? f.rho : 0.0;  // rho = 0 accepts every finite distance
@@ -485,122 +558,188 @@ DenseResult dense_map(const ShapeData& S, const ShapeData& T, const SparseMap& a
     candidates(1, index_t, index_s, space_t.get(), space_s.get(), w, [&](int q, int c) { return hks_ok(c, q); }, out);
   };
 
-  // The source vertices to match: all, or only `only`; the target vertices whose backward match the
-  // consistency test may ask for: all, or only the candidates of those.
-  std::vector<int> sources(only.begin(), only.end()), targets;
+  // The source vertices to match: all, or only `only`.
+  std::vector<int> sources(only.begin(), only.end());
   if (only.empty()) {
     sources.resize(static_cast<std::size_t>(VS));
     std::iota(sources.begin(), sources.end(), 0);
-    targets.resize(static_cast<std::size_t>(VT));
-    std::iota(targets.begin(), targets.end(), 0);
-  } else if (options.consistency_filter) {
-    std::vector<int> cand;
-    for (int v : sources) {
-      candidates_in_t(v, cand);
-      targets.insert(targets.end(), cand.begin(), cand.end());
-    }
-    std::sort(targets.begin(), targets.end());
-    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
   }
-  const int NS = static_cast<int>(sources.size()), NT = static_cast<int>(targets.size());
+  const int NS = static_cast<int>(sources.size());
 
-  // Backward: each target vertex's best source vertex by the same rule (for the consistency test).
+  // Backward, for the consistency test: the back matches v' of the targets `ws` (each once), each by
+  // the same rule as the forward match. The paper's v' is simply the source vertex with the closest
+  // vector to w (Section 4.8). The filters only narrow that choice: where they leave w no source vertex
+  // at all (TOSCA dog: 1585 of the 1617 inconsistent vertices, whose matches were as good as the rest),
+  // v' is the nearest unfiltered one, so that the test still asks whether w leads back to v.
   std::vector<int> back(static_cast<std::size_t>(VT), -1);
-  if (options.consistency_filter) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, NT, 64), [&](const tbb::blocked_range<int>& r) {
-      std::vector<int> cand;
-      for (int k = r.begin(); k < r.end(); ++k) {
-        const int w = targets[static_cast<std::size_t>(k)];
-        candidates_in_s(w, cand);
-        // The paper's v' is simply the source vertex with the closest vector to w (Section 4.8). The
-        // filters only narrow that choice: where they leave w no source vertex at all (TOSCA dog:
-        // 1585 of the 1617 inconsistent vertices, whose matches were as good as the rest), v' is
-        // the nearest unfiltered one, so that the test still asks whether w leads back to v.
-        if (cand.empty() && raw && options.unfiltered_back_match) space_s->nearest(space_t->point(w), options.neighbours, cand);
-        float best = std::numeric_limits<float>::infinity();
-        for (int v : cand) {
-          const float d = backward(w, v, best);
-          if (d < best) {
-            best = d;
-            back[static_cast<std::size_t>(w)] = v;
+  auto back_matches = [&](const std::vector<int>& ws) {
+    constexpr std::size_t kChunk = 8192;  // candidate lists held at a time
+    std::vector<std::vector<int>> cand;
+    for (std::size_t first = 0; first < ws.size(); first += kChunk) {
+      const std::size_t n = std::min(kChunk, ws.size() - first);
+      cand.assign(n, {});
+      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
+        const int w = ws[first + k];
+        candidates_in_s(w, cand[k]);
+        if (cand[k].empty() && raw && options.unfiltered_back_match) space_s->nearest(space_t->point(w), options.neighbours, cand[k]);
+      });
+      if (lazy) {
+        std::vector<int> rows;
+        for (const std::vector<int>& c : cand) rows.insert(rows.end(), c.begin(), c.end());
+        HS.require(rows);
+        HT.require_weights(std::span<const int>(ws).subspan(first, n));
+      }
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+          const int w = ws[first + k];
+          float best = std::numeric_limits<float>::infinity();
+          for (int v : cand[k]) {
+            const float d = backward(w, v, best);
+            if (d < best) {
+              best = d;
+              back[static_cast<std::size_t>(w)] = v;
+            }
           }
         }
-      }
-    });
-  }
+      });
+    }
+  };
 
   // Forward, with the consistency filter: the nearest heat vector whose backward match returns within
   // zeta of the vertex (Section 4.8), trying candidates in order of heat-vector distance.
   const double zeta = options.zeta_fraction * S.max_geodesic;
+  auto consistent = [&](int v, int w) {
+    const int v_back = back[static_cast<std::size_t>(w)];
+    // Eqs. (12)-(13). The estimate is biased: g(v, v) comes out as the weighted distance to v's
+    // three samples (up to a sampling radius, which can exceed zeta on a coarse sampling), so
+    // the bias g(v, v) is subtracted. Not in the paper.
+    return v_back >= 0 && (*S.barycentric)(v, v_back) - (*S.barycentric)(v, v) <= zeta;
+  };
   DenseResult out;
   out.map.assign(static_cast<std::size_t>(VS), -1);
   std::vector<char> reason(static_cast<std::size_t>(VS), 0);  // 1 no candidate, 2 inconsistent
   std::vector<int> counts(static_cast<std::size_t>(VS), 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, NS, 64), [&](const tbb::blocked_range<int>& r) {
-    std::vector<int> cand;
-    std::vector<std::pair<float, int>> ranked;
-    for (int k = r.begin(); k < r.end(); ++k) {
-      const int v = sources[static_cast<std::size_t>(k)];
-      candidates_in_t(v, cand);
-      counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
-      ranked.clear();
-      for (int w : cand)
-        ranked.push_back({forward(v, w, std::numeric_limits<float>::infinity()), w});
-      std::sort(ranked.begin(), ranked.end());
-      if (ranked.empty()) {
-        reason[static_cast<std::size_t>(v)] = 1;
-        continue;
+  using Ranked = std::vector<std::pair<float, int>>;  // candidates by vector distance, nearest first
+  auto rank = [&](int v, const std::vector<int>& cand, Ranked& ranked) {
+    counts[static_cast<std::size_t>(v)] = static_cast<int>(cand.size());
+    ranked.clear();
+    for (int w : cand) ranked.push_back({forward(v, w, std::numeric_limits<float>::infinity()), w});
+    std::sort(ranked.begin(), ranked.end());
+    if (ranked.empty()) reason[static_cast<std::size_t>(v)] = 1;
+  };
+  // A source none of whose candidates passes the test: unmatched, or with --complete the nearest.
+  auto inconsistent = [&](int v, const Ranked& ranked) {
+    reason[static_cast<std::size_t>(v)] = 2;
+    if (options.complete) out.map[static_cast<std::size_t>(v)] = ranked.front().second;
+  };
+  if (!lazy) {
+    // Every target's back match that the test may ask for: all, or with `only` those of the sources'
+    // candidates.
+    std::vector<int> targets;
+    if (only.empty()) {
+      targets.resize(static_cast<std::size_t>(VT));
+      std::iota(targets.begin(), targets.end(), 0);
+    } else if (options.consistency_filter) {
+      std::vector<int> cand;
+      for (int v : sources) {
+        candidates_in_t(v, cand);
+        targets.insert(targets.end(), cand.begin(), cand.end());
       }
-      int chosen = -1;
-      const double self_distance = options.consistency_filter ? (*S.barycentric)(v, v) : 0.0;
-      if (!options.consistency_filter) {
-        chosen = ranked.front().second;
-      } else {
-        for (const auto& [d, w] : ranked) {
-          const int v_back = back[static_cast<std::size_t>(w)];
-          // Eqs. (12)-(13). The estimate is biased: g(v, v) comes out as the weighted distance to v's
-          // three samples (up to a sampling radius, which can exceed zeta on a coarse sampling), so
-          // the bias g(v, v) is subtracted. Not in the paper.
-          if (v_back >= 0 && (*S.barycentric)(v, v_back) - self_distance <= zeta) {
-            chosen = w;
-            break;
-          }
-        }
-        if (chosen < 0) reason[static_cast<std::size_t>(v)] = 2;
-      }
-      if (chosen < 0 && options.complete) chosen = ranked.front().second;
-      out.map[static_cast<std::size_t>(v)] = chosen;
+      std::sort(targets.begin(), targets.end());
+      targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
     }
-  });
-
-  // --complete: vertices with no filtered candidate at all take the nearest heat vector anywhere.
-  if (options.complete) {
+    if (options.consistency_filter) back_matches(targets);
+    tbb::parallel_for(tbb::blocked_range<int>(0, NS, 64), [&](const tbb::blocked_range<int>& r) {
+      std::vector<int> cand;
+      Ranked ranked;
+      for (int k = r.begin(); k < r.end(); ++k) {
+        const int v = sources[static_cast<std::size_t>(k)];
+        candidates_in_t(v, cand);
+        rank(v, cand, ranked);
+        if (ranked.empty()) continue;
+        if (!options.consistency_filter) {
+          out.map[static_cast<std::size_t>(v)] = ranked.front().second;
+          continue;
+        }
+        const auto it = std::find_if(ranked.begin(), ranked.end(), [&](const auto& c) { return consistent(v, c.second); });
+        if (it != ranked.end()) out.map[static_cast<std::size_t>(v)] = it->second;
+        else inconsistent(v, ranked);
+      }
+    });
+  } else {
+    // A few sources (`only`): their candidates and vectors first, then the back matches in rounds, each
+    // undecided source's next candidate at a time, so that only the back matches the test asks for are
+    // computed (most sources take their first candidate). The same map as the whole table's.
+    std::vector<std::vector<int>> cand(static_cast<std::size_t>(NS));
+    tbb::parallel_for(0, NS, [&](int k) { candidates_in_t(sources[static_cast<std::size_t>(k)], cand[static_cast<std::size_t>(k)]); });
+    std::vector<int> rows;
+    for (const std::vector<int>& c : cand) rows.insert(rows.end(), c.begin(), c.end());
+    HS.require_weights(sources);
+    HT.require(rows);
+    std::vector<Ranked> ranked(static_cast<std::size_t>(NS));
     tbb::parallel_for(0, NS, [&](int k) {
-      const int v = sources[static_cast<std::size_t>(k)];
-      if (out.map[static_cast<std::size_t>(v)] >= 0) return;
+      rank(sources[static_cast<std::size_t>(k)], cand[static_cast<std::size_t>(k)], ranked[static_cast<std::size_t>(k)]);
+    });
+    std::vector<int> undecided;
+    for (int k = 0; k < NS; ++k) {
+      const Ranked& rk = ranked[static_cast<std::size_t>(k)];
+      if (rk.empty()) continue;
+      if (options.consistency_filter) undecided.push_back(k);
+      else out.map[static_cast<std::size_t>(sources[static_cast<std::size_t>(k)])] = rk.front().second;
+    }
+    std::vector<std::size_t> next(static_cast<std::size_t>(NS), 0);  // the candidate each source tries
+    std::vector<char> asked(static_cast<std::size_t>(VT), 0);
+    while (!undecided.empty()) {
+      std::vector<int> ws;
+      for (int k : undecided)
+        if (const int w = ranked[static_cast<std::size_t>(k)][next[static_cast<std::size_t>(k)]].second; !asked[static_cast<std::size_t>(w)]) {
+          asked[static_cast<std::size_t>(w)] = 1;
+          ws.push_back(w);
+        }
+      back_matches(ws);
+      std::vector<int> still;
+      for (int k : undecided) {
+        const int v = sources[static_cast<std::size_t>(k)];
+        const Ranked& rk = ranked[static_cast<std::size_t>(k)];
+        std::size_t& at = next[static_cast<std::size_t>(k)];
+        if (consistent(v, rk[at].second)) out.map[static_cast<std::size_t>(v)] = rk[at].second;
+        else if (++at < rk.size()) still.push_back(k);
+        else inconsistent(v, rk);
+      }
+      undecided = std::move(still);
+    }
+  }
+
+  // --complete: vertices with no filtered candidate at all take the nearest heat vector anywhere: with
+  // AnchorDistances among the nearest neighbours in anchor-distance space, unfiltered (O(log V), not
+  // O(V)), else over every target.
+  if (options.complete) {
+    std::vector<int> open;
+    for (int v : sources)
+      if (out.map[static_cast<std::size_t>(v)] < 0) open.push_back(v);
+    std::vector<std::vector<int>> near(open.size());
+    if (raw)
+      tbb::parallel_for(std::size_t{0}, open.size(), [&](std::size_t k) { space_t->nearest(space_s->point(open[k]), options.neighbours, near[k]); });
+    std::vector<int> every;
+    if (!raw) {
+      every.resize(static_cast<std::size_t>(VT));
+      std::iota(every.begin(), every.end(), 0);
+    }
+    if (lazy && raw)
+      for (const std::vector<int>& n : near) HT.require(n);
+    else if (lazy)
+      HT.require(every);
+    tbb::parallel_for(std::size_t{0}, open.size(), [&](std::size_t k) {
       float best = std::numeric_limits<float>::infinity();
       int arg = 0;
-      if (raw) {  // the nearest neighbours in anchor-distance space, unfiltered: O(log V), not O(V)
-        std::vector<int> near;
-        space_t->nearest(space_s->point(v), options.neighbours, near);
-        for (int w : near) {
-          const float d = forward(v, w, best);
-          if (d < best) {
-            best = d;
-            arg = w;
-          }
-        }
-        out.map[static_cast<std::size_t>(v)] = arg;
-        return;
-      }
-      for (int w = 0; w < VT; ++w) {
-        const float d = forward(v, w, best);
+      for (int w : raw ? near[k] : every) {
+        const float d = forward(open[k], w, best);
         if (d < best) {
           best = d;
           arg = w;
         }
       }
-      out.map[static_cast<std::size_t>(v)] = arg;
+      out.map[static_cast<std::size_t>(open[k])] = arg;
     });
   }
   if (options.refine_anchors > 0 && only.empty()) {

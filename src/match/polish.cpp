@@ -492,6 +492,7 @@ PolishResult polish_points(const ShapeData& S, ShapeData& T, const std::vector<i
   out.residual = std::move(best_residual);
   // The dense stage reads the final images' rows from T: widened from the cache, not recomputed.
   for (int v : best_image) {
+    if (T.has_row(v)) continue;  // a sample's, an anchor's, or an earlier run's
     const float* row = cache.row(v);
     std::vector<double> wide(static_cast<std::size_t>(VT));
     for (int w = 0; w < VT; ++w) wide[static_cast<std::size_t>(w)] = std::isfinite(row[w]) ? row[w] : kUnreachable;
