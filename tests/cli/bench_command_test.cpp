@@ -107,6 +107,11 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   EXPECT_LT(std::stod(row[kD]), 2.0);
   EXPECT_GT(std::stod(row[kMirror]), 10 * std::stod(row[kD]));
   EXPECT_EQ(row[kFlipped], "0");
+  // Every stage's time is a column, stage 6's too (it runs on the clean figure pair).
+  const std::size_t kNonrigid = column("t_nonrigid");
+  ASSERT_LT(kNonrigid, row.size());
+  EXPECT_GT(std::stod(row[kNonrigid]), 0.0);
+  ASSERT_LT(column("t_handles"), row.size());
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("flipped (nearer the mirrored truth, F): 0 of 1 pairs"), std::string::npos) << text;
