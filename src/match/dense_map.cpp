@@ -295,7 +295,8 @@ class Shortcuts {
 // anchor_weight_power, with the shortcut masks). `all`: every vertex's at once. Otherwise (geodesic
 // vectors, whose rows are each their own vertex's) rows are filled in as the matching asks for them,
 // the same numbers as the whole table's: matched at its 50 samples (the selection's flip checks),
-// the dense map of a SCAPE pair reads a few hundred of its 12,500 rows.
+// the dense map of a SCAPE pair reads about 2,000 of each shape's 12,500 rows, and weights 130 of the
+// target's (SCAPE 003->004, the mean over its 40 such maps).
 class AnchorVectors {
  public:
   AnchorVectors(const ShapeData& shape, const std::vector<int>& anchors, bool heat, bool normalise, bool weighted,

@@ -201,6 +201,44 @@ TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
   }
 }
 
+// The dense map at a few source vertices (`only`, the selection's flip checks) fills in only the
+// vectors it reads and computes back matches only for the candidates the consistency test tries: each
+// of those vertices gets the same match as in the map of every vertex, with every descriptor, with the
+// unfiltered back matches and with --complete. The strict filters leave some of them without a
+// candidate and some inconsistent (every candidate tried).
+TEST(DenseMap, AtAFewVerticesTheSameAsTheWholeMap) {
+  BentFigure f;
+  ShapeData &S = f.S, &T = f.T;
+  const TrueAnchors& t = f.t;
+  DenseOptions strict;
+  strict.filter.hks_tolerance = 0.01;
+  strict.filter.rho = 0.8;
+  strict.refine_anchors = 0;  // the whole map's refinement does not run at a few vertices
+  std::vector<DenseOptions> variants(5, strict);
+  variants[1].unfiltered_back_match = true;
+  variants[2].complete = true;
+  variants[3].descriptor = DenseDescriptor::GeodesicVector;
+  variants[4].descriptor = DenseDescriptor::Heat;
+  std::vector<int> few;
+  for (int v = 0; v < S.num_vertices(); v += 7) few.push_back(v);
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const DenseResult all = dense_map(S, T, t.anchors, t.triplet, variants[k]);
+    const DenseResult some = dense_map(S, T, t.anchors, t.triplet, variants[k], few);
+    int unmatched = 0;
+    for (int v : few) {
+      ASSERT_EQ(some.map[static_cast<std::size_t>(v)], all.map[static_cast<std::size_t>(v)]) << "variant " << k << ", vertex " << v;
+      unmatched += some.map[static_cast<std::size_t>(v)] < 0;
+    }
+    EXPECT_EQ(some.unmatched, unmatched + S.num_vertices() - static_cast<int>(few.size())) << "variant " << k;
+    if (variants[k].complete) EXPECT_EQ(unmatched, 0);
+    else EXPECT_EQ(some.no_candidate + some.inconsistent, unmatched) << "variant " << k;
+    if (k == 0) {
+      EXPECT_GT(some.no_candidate, 0);
+      EXPECT_GT(some.inconsistent, 0);
+    }
+  }
+}
+
 // Shortcut masks (DenseOptions::shortcut_sign) on a pair without topological noise: no anchor pair is
 // shortened by a quarter plus a sampling radius, so no vertex ignores an anchor and the map is the
 // default's, vertex for vertex.
