@@ -20,6 +20,9 @@ namespace {
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A geodesic vector's entry: the distance to the anchor, 0 where it is unreachable.
+float geodesic_entry(double d) { return static_cast<float>(std::isfinite(d) ? d : 0.0); }
+
 void normalise_row(RowMatrixXf& H, int v) {
   const float n = H.row(v).norm();
   if (n > 0) H.row(v) /= n;
@@ -40,7 +43,7 @@ RowMatrixXf anchor_vectors(const ShapeData& shape, const std::vector<int>& ancho
   } else {
     for (int a = 0; a < A; ++a) {
       const double* g = shape.row(anchors[static_cast<std::size_t>(a)]);
-      for (int v = 0; v < V; ++v) H(v, a) = static_cast<float>(std::isfinite(g[v]) ? g[v] : 0.0);
+      for (int v = 0; v < V; ++v) H(v, a) = geodesic_entry(g[v]);
     }
   }
   if (normalise)
@@ -326,10 +329,7 @@ class AnchorVectors {
     const std::vector<int> missing = take_missing(rows, have_h_);
     tbb::parallel_for(std::size_t{0}, missing.size(), [&](std::size_t k) {
       const int v = missing[k];
-      for (std::size_t a = 0; a < g_.size(); ++a) {
-        const double d = g_[a][v];
-        H_(v, static_cast<Eigen::Index>(a)) = static_cast<float>(std::isfinite(d) ? d : 0.0);
-      }
+      for (std::size_t a = 0; a < g_.size(); ++a) H_(v, static_cast<Eigen::Index>(a)) = geodesic_entry(g_[a][v]);
       if (normalise_) normalise_row(H_, v);
     });
   }

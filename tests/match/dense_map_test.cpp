@@ -49,6 +49,17 @@ struct BentFigure {
   TrueAnchors t = true_anchors(S, T);
 };
 
+// Filters strict enough that on the bent figure some vertices have no candidate and some fail the
+// consistency test (a tight HKS tolerance; with session 19's band of 0.5 no vertex fails the test
+// here), and no local refinement, so that the choices themselves are compared.
+DenseOptions strict_filters() {
+  DenseOptions o;
+  o.filter.hks_tolerance = 0.01;
+  o.filter.rho = 0.8;
+  o.refine_anchors = 0;
+  return o;
+}
+
 // Mean Euclidean distance (in mean edge lengths of T) between each matched image and the vertex itself.
 double mean_error(const ShapeData& T, const std::vector<int>& map) {
   double sum = 0;
@@ -168,12 +179,9 @@ TEST(DenseMap, WiderCandidatesAndUnfilteredBackMatchesOnlyAddMatches) {
   BentFigure f;
   ShapeData &S = f.S, &T = f.T;
   const TrueAnchors& t = f.t;
-  DenseOptions strict;
-  strict.filter.hks_tolerance = 0.01;
-  strict.filter.rho = 0.8;  // with session 19's band of 0.5 no vertex fails the consistency test here
+  DenseOptions strict = strict_filters();
   strict.widen_rounds = 0;
   strict.unfiltered_back_match = false;
-  strict.refine_anchors = 0;  // compare the choices themselves
   DenseOptions back = strict, wide = strict;
   back.unfiltered_back_match = true;
   wide.widen_rounds = 2;
@@ -210,11 +218,7 @@ TEST(DenseMap, AtAFewVerticesTheSameAsTheWholeMap) {
   BentFigure f;
   ShapeData &S = f.S, &T = f.T;
   const TrueAnchors& t = f.t;
-  DenseOptions strict;
-  strict.filter.hks_tolerance = 0.01;
-  strict.filter.rho = 0.8;
-  strict.refine_anchors = 0;  // the whole map's refinement does not run at a few vertices
-  std::vector<DenseOptions> variants(5, strict);
+  std::vector<DenseOptions> variants(5, strict_filters());  // (the refinement runs on whole maps only)
   variants[1].unfiltered_back_match = true;
   variants[2].complete = true;
   variants[3].descriptor = DenseDescriptor::GeodesicVector;
