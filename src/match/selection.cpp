@@ -47,12 +47,25 @@ CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
     // Classes are founded in the order of distortion; a tie in key goes to the founder that came first.
     if (c > 0 && (r.key[c] < r.key[best] || (r.key[c] == r.key[best] && r.founder[c] < r.founder[best]))) best = c;
   }
-  // Within the winning class: distortion plus the orientation term, ties to the earlier candidate.
+  // The runner-up class: the lowest key after the winner's, under the same tie rule.
+  std::size_t second = r.founder.size();
+  for (std::size_t c = 0; c < r.founder.size(); ++c)
+    if (c != best && (second == r.founder.size() || r.key[c] < r.key[second] ||
+                      (r.key[c] == r.key[second] && r.founder[c] < r.founder[second])))
+      second = c;
+  // Within a class: distortion plus the orientation term, ties to the earlier candidate.
   auto score = [&](std::size_t i) { return candidates[i].distortion + orientation_weight * (1 - candidates[i].orientation); };
-  r.winner = r.founder[best];
-  for (std::size_t i = 0; i < candidates.size(); ++i)
-    if (r.class_of[i] == static_cast<int>(best) && (score(i) < score(r.winner) || (score(i) == score(r.winner) && i < r.winner)))
-      r.winner = i;
+  auto elect = [&](std::size_t c) {
+    std::size_t w = r.founder[c];
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (r.class_of[i] == static_cast<int>(c) && (score(i) < score(w) || (score(i) == score(w) && i < w))) w = i;
+    return w;
+  };
+  r.winner = elect(best);
+  if (second < r.founder.size()) {
+    r.runner_up = elect(second);
+    r.runner_up_gap = r.key[second] - r.key[best];
+  }
   return r;
 }
 

@@ -128,6 +128,22 @@ TEST(Selection, ClassesAndKeysHoldTheirDefinitionAndIgnoreTheOrder) {
       if (k.class_of[static_cast<std::size_t>(i)] == k.class_of[k.winner]) {
         EXPECT_LE(score(ko.winner), score(static_cast<std::size_t>(i)));
       }
+    // The runner-up: the member that the same rule elects from the class with the next lowest key.
+    if (k.founder.size() < 2) {
+      EXPECT_EQ(ko.runner_up, CandidateRanking::npos);
+    } else {
+      ASSERT_LT(ko.runner_up, static_cast<std::size_t>(n));
+      const int rc = ko.class_of[ko.runner_up];
+      EXPECT_NE(rc, ko.class_of[ko.winner]);
+      std::vector<double> keys = k.key;
+      std::sort(keys.begin(), keys.end());
+      EXPECT_EQ(k.key[static_cast<std::size_t>(rc)], keys[1]);
+      EXPECT_NEAR(ko.runner_up_gap, keys[1] - keys[0], 1e-12);
+      for (int i = 0; i < n; ++i)
+        if (k.class_of[static_cast<std::size_t>(i)] == rc) {
+          EXPECT_LE(score(ko.runner_up), score(static_cast<std::size_t>(i)));
+        }
+    }
 
     std::vector<std::size_t> perm(static_cast<std::size_t>(n));
     std::iota(perm.begin(), perm.end(), std::size_t{0});
@@ -140,6 +156,24 @@ TEST(Selection, ClassesAndKeysHoldTheirDefinitionAndIgnoreTheOrder) {
     EXPECT_EQ(perm[shuffled.rank(weight, radii).winner], k.winner);
     EXPECT_EQ(perm[shuffled.rank(weight, radii, ow).winner], ko.winner);
   }
+}
+
+// SCAPE 003->004 with three tunnels (seed 3, NOTES.md section 68): the winning class swaps the head
+// and a hand, and the right class's key is a little higher (0.91 edges there). The runner-up is that class's member
+// the within-class rule elects (here the one that keeps the orientation better), with the keys' gap;
+// the matcher finishes it too and lets stage 6 decide. With a single class there is none.
+TEST(Selection, TheRunnerUpIsTheNextClassesElect) {
+  const Line line{{{3.00, 0.56, 0.84}, {3.80, 0.55, 0.60}, {3.90, 0.55, 0.90}, {3.20, 0.60, 0.80}}, {0.0, 6.0, 6.5, 0.5}};
+  const CandidateRanking k = line.rank(20, 2, 5);
+  ASSERT_EQ(k.founder.size(), 2u);
+  EXPECT_EQ(k.winner, 0u);
+  EXPECT_EQ(k.runner_up, 2u) << "3.90 + 5 x 0.10 = 4.40 against 3.80 + 5 x 0.40 = 5.80";
+  EXPECT_NEAR(k.runner_up_gap, (3.80 + 20 * 0.55) - (3.00 + 20 * (0.56 + 0.60) / 2), 1e-12);
+  EXPECT_GT(k.runner_up_gap, 0);
+  const Line one{{{3.00, 0.56}, {3.20, 0.60}}, {0.0, 0.5}};
+  EXPECT_EQ(one.rank(20, 2).runner_up, CandidateRanking::npos);
+  EXPECT_EQ(one.rank(20, 2).runner_up_gap, 0);
+  EXPECT_EQ(one.rank(20, 0).runner_up, 1u) << "candidate by candidate, the other candidate is the next class";
 }
 
 TEST(Selection, NeedsACandidate) {

@@ -44,6 +44,12 @@ struct CandidateRanking {
   std::vector<int> class_of;       // per candidate: its class (classes numbered by founding)
   std::vector<std::size_t> founder;  // per class: its founder
   std::vector<double> key;           // per class (the winner comes from the class with the lowest)
+  // The member the class with the next lowest key would elect, and how much higher that key is
+  // (target mean edges); npos and 0 with a single class. The matcher finishes it too where the gap is
+  // small (MatchOptions::rival_gap).
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  std::size_t runner_up = npos;
+  double runner_up_gap = 0;
 };
 
 // `apart(i, j)`: the farthest extremity's distance between candidates i's and j's images, in sampling
