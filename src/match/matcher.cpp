@@ -20,6 +20,7 @@
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/chirality.h"
 #include "reodesic/match/selection.h"
+#include "reodesic/match/symmetry.h"
 
 namespace reodesic {
 namespace {
@@ -469,6 +470,15 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   bool have_polished = false;
   const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), scorings * orders.size() * static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   PolishRowCache rows(*T);  // shared by every polishing run of this match
+  struct Rival {  // the selection's runner-up, finished too where its key is close (MatchOptions::rival_gap)
+    DenseRun run;
+    PolishResult polished;
+    std::size_t finalist = 0;
+    std::string what;
+    double gap = 0, rigidity = 0;
+    std::size_t selection_index = 0;
+  };
+  std::optional<Rival> rival;
   // The twins and the orientation test are both flip alleviation: off with it (Table 2's ablation).
   if (o.polish.enabled && o.select_polished && o.orientation_check) {
     // Every finalist is polished, and so is its reflected twin (chirality.h): rebuilt from its triplet
@@ -643,6 +653,39 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         sc.class_key = ranking.key[static_cast<std::size_t>(ranking.class_of[i])];
         sc.wins = i == ranking.winner;
       }
+      // A rival that only swaps symmetric extremities of the winner (the left and right hands and feet:
+      // the body turned round) is left to the key: a turned body deforms nearly rigidly onto the target
+      // too, and its objective can be the lower (SHREC'19 shape44 -> shape29: 30 % lower, D_grd 52.8
+      // against 3.3). The rigidity in the key is the judge of that (rigidity.h).
+      auto swaps_symmetric_extremities = [&](const SparseMap& leader, const SparseMap& other) {
+        const std::size_t m = std::min<std::size_t>({static_cast<std::size_t>(extremities), leader.size(), other.size()});
+        const double radius = o.rival_flip_radii * T->sampling_radius;
+        std::vector<int> partner(m, -1);
+        for (const auto& pair : symmetric_pairs(*S, static_cast<int>(m), o.symmetry))
+          for (std::size_t a = 0; a < m; ++a)
+            for (std::size_t b = 0; b < m; ++b)
+              if (leader[a].source == pair[0] && leader[b].source == pair[1]) partner[a] = static_cast<int>(b), partner[b] = static_cast<int>(a);
+        bool swapped = false;
+        for (std::size_t e = 0; e < m; ++e) {
+          if (leader[e].source != other[e].source) return false;
+          if (T->g(leader[e].target, other[e].target) <= radius) continue;
+          const int p = partner[e];
+          if (p < 0 || T->g(leader[static_cast<std::size_t>(p)].target, other[e].target) > radius) return false;
+          swapped = true;
+        }
+        return swapped;
+      };
+      // Nor where stage 6 weighs the edges down by their strain (under noise): a wrong map's strained
+      // parts then cost little, and fewer matched vertices pull less (TOPKIDS, every candidate its own
+      // class there: kid14 29.5 -> 32.3, kid15 19.8 % -> 46.5 % unmatched; NOTES.md section 68).
+      const bool robust_stage6 = o.nonrigid.robust_strain > 0 || (topology_differs && o.nonrigid_robust_strain_under_noise > 0);
+      if (ranking.runner_up != CandidateRanking::npos && o.rival_gap > 0 && o.nonrigid.enabled && !robust_stage6 &&
+          ranking.runner_up_gap < o.rival_gap &&
+          !swaps_symmetric_extremities(keeping[ranking.winner].polished.map, keeping[ranking.runner_up].polished.map)) {
+        Keeping& ru = keeping[ranking.runner_up];
+        rival = Rival{std::move(ru.run), std::move(ru.polished), ru.finalist, ru.what, ranking.runner_up_gap,
+                      ru.rigidity, selection_of_keeping[ranking.runner_up]};
+      }
       Keeping& w = keeping[ranking.winner];
       best_run = std::move(w.run);
       best_polished = std::move(w.polished);
@@ -688,149 +731,191 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                             : fmt::format("no flip check: finalist 0, orientation agreement {:.2f}", best_run.orientation));
   }
   r.times.selection = since(t0);
-  t0 = Clock::now();
-  // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
-  // starting from its supplemented robust map, and the dense map is drawn again from the polished
-  // samples, with the winner triplet's targets taken from them.
-  if (o.polish.enabled) {
-    r.orientation_before_polish = best_run.orientation;
-    if (have_polished) {
-      if (o.select_sweeps >= o.polish.max_sweeps) {
-        r.polished = std::move(best_polished);  // already polished to the end
-      } else {
-        r.polished = polish_samples(*S, *T, best_polished.map, o.polish, &rows);
-        if (best_polished.distortion < r.polished.distortion) r.polished = std::move(best_polished);
-      }
-    } else {
-      r.polished = polish_samples(*S, *T, best_run.anchors, o.polish, &rows);
+  // Stages 5b-6 for one candidate of the selection, into `out` (the selection's fields already set).
+  auto finish = [&](MatchResult& out, DenseRun fin_run, PolishResult fin_polished, bool fin_have_polished,
+                    std::size_t fin_chosen) {
+    {  // its rows on T, if it lost them while another candidate led (or another was finished first)
+      std::vector<int> need;
+      for (const VertexMatch& m : fin_run.anchors) need.push_back(m.target);
+      for (const VertexMatch& m : fin_run.triplet) need.push_back(m.target);
+      if (fin_have_polished)
+        for (const VertexMatch& m : fin_polished.map) need.push_back(m.target);
+      T->ensure_rows(need);
     }
-    // Stage 5c (not in the paper, polish.h): an isometry is injective. Where two samples far apart share
-    // an image and the HKS names the one that does not belong there, it is sent away and the samples
-    // are polished again (the TOSCA dog's hind paw on the tail tip).
-    r.folds = fold_count(*S, *T, r.polished.map, o.polish);
-    if (o.fold_guard && r.polished.sweeps > 0 && r.folds > 0) {
-      PolishOptions guarded = o.polish;
-      guarded.fold_guard = true;
-      r.polished = polish_samples(*S, *T, r.polished.map, guarded, &rows);
-      say(fmt::format("fold guard: {} fold pairs, {} after polishing again", r.folds, fold_count(*S, *T, r.polished.map, o.polish)));
-    }
-    // Stage 5d (not in the paper, polish.h): a fold the HKS cannot decide (mirror partners, the TOSCA
-    // cat's two hind paws on the right one) is undone each way, and the lower objective wins.
-    if (o.mirror_folds && r.polished.sweeps > 0) {
-      PolishOptions p = o.polish;
-      p.fold_guard = o.fold_guard;
-      const double before = r.polished.objective;
-      r.mirror_folds = undo_mirror_folds(*S, *T, r.polished, p, o.mirror_fold_rounds, &rows);
-      if (r.mirror_folds > 0)
-        say(fmt::format("mirror folds: {} undone, objective {:.5f} -> {:.5f}", r.mirror_folds, before, r.polished.objective));
-    }
-    // Stage 5e (not in the paper, polish.h): where one shape has more handles, its shortcuts pull the
-    // polished images; the winner is polished again, from its polished samples, with only the side of
-    // each pair's difference that the noise cannot cause counted. The mirror folds' apart rules are
-    // not carried over (fold_count is reported before this stage).
-    r.shortcut_side = o.shortcuts_under_noise ? shortcut_sign : 0;  // for 5e, 5f and the dense map's masks
-    // The winner's later polishings (5e, 5f): with the fold guard, and one-sided where 5e runs.
-    auto winner_polishing = [&](int sweeps) {
-      PolishOptions p = o.polish;
-      p.fold_guard = o.fold_guard;
-      p.shortcut_sign = r.shortcut_side;
-      p.shortcut_cap_radii = o.shortcut_cap_radii;
-      p.max_sweeps = sweeps;
-      return p;
-    };
-    if (r.shortcut_side != 0 && r.polished.sweeps > 0) {
-      const PolishOptions p = winner_polishing(o.shortcut_sweeps);
-      const double before = r.polished.distortion;
-      r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
-      say(fmt::format("shortcut polish: distortion {:.2f} -> {:.2f} edges (both sides; it weighs one), {} sweeps", before / T->mean_edge,
-                      r.polished.distortion / T->mean_edge, r.polished.sweeps));
-    }
-    // Stage 5f (not in the paper, polish.h): the winner's samples polished again with the HKS prior,
-    // which ties each image to the local shape where the distances alone let the images slide together.
-    if (o.hks_prior > 0 && (homeomorphic || o.hks_prior_under_noise) && r.polished.sweeps > 0) {
-      PolishOptions p = winner_polishing(o.hks_sweeps);
-      p.hks_weight = o.hks_prior;
-      const double before = r.polished.distortion;
-      r.polished = polish_samples(*S, *T, r.polished.map, p, &rows);
-      r.hks_prior_on = true;
-      say(fmt::format("HKS polish: distortion {:.2f} -> {:.2f} edges, {} sweeps", before / T->mean_edge,
-                      r.polished.distortion / T->mean_edge, r.polished.sweeps));
-    }
-    // Stage 5g (not in the paper, polish.h): fine anchors. The samples are continued by farthest points
-    // up to `fine_anchors`, each placed against the polished samples and all polished together; the
-    // dense map's local refinement then re-places each image against its nearest fine anchors.
-    if (o.fine_anchors > S->num_samples() && o.dense.refine_anchors > 0 && r.polished.sweeps > 0 &&
-        (homeomorphic || o.fine_under_noise)) {
-      const auto t_fine = Clock::now();
-      const std::vector<int> points = farthest_points_beyond_samples(*S, o.fine_anchors);
-      PolishOptions p = winner_polishing(o.fine_sweeps);
-      p.hks_weight = r.hks_prior_on ? o.fine_hks_prior : 0.0;
-      p.local_radius = o.fine_radius;
-      p.weight_sigma_radii = o.fine_weight_radii;
-      p.alternate_halves = o.fine_alternate;
-      r.fine = polish_points(*S, *T, points, r.polished.map, p, &rows);
-      r.times.fine = since(t_fine);
-      say(fmt::format("fine anchors: {} points polished, distortion {:.2f} edges, {} sweeps ({:.2f} s)", r.fine.map.size(),
-                      r.fine.distortion / T->mean_edge, r.fine.sweeps, r.times.fine));
-    }
-    adopt_polished(best_run, r.polished.map, SparseMap(best_run.triplet));
-    // The polishing is over: its row cache and every row but the winner's are freed before the full
-    // dense map, which allocates its own tables.
-    rows.release();
-    std::vector<int> keep;
-    for (const VertexMatch& m : best_run.anchors) keep.push_back(m.target);
-    for (const VertexMatch& m : best_run.triplet) keep.push_back(m.target);
-    for (const VertexMatch& m : r.fine.map) keep.push_back(m.target);
-    T->retain_rows(keep);
-    DenseOptions dense = o.dense;
-    dense.shortcut_sign = r.shortcut_side;
-    dense.refine_hks_weight = r.hks_prior_on ? o.dense_hks_prior : 0.0;
-    if (!r.fine.map.empty()) dense.refine_anchors = o.fine_refine_anchors;  // (stage 5g runs only with the refinement on)
-    best_run.dense = dense_map(*S, *T, best_run.anchors, best_run.triplet, dense, {}, r.fine.map);
-    if (dense.shortcut_sign != 0)
-      say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
-                      best_run.dense.shortcut_pairs, best_run.dense.shortcut_vertices));
-    best_run.orientation = orientation_agreement(*S, *T, best_run.anchors);
-    say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", r.polished.map.size(),
-                    r.polished.distortion / T->mean_edge, r.polished.sweeps,
-                    best_run.trusted ? " (trusted twin)" : best_run.twin ? " (reflected twin)" : ""));
-  }
-  const Finalist& winner = refined_finalists[chosen];
-  r.refined = winner.refined;
-  r.refined_distortion = winner.score;
-  r.sparse = results[winner.job];
-  r.winner_candidate = jobs[winner.job].candidate;
-  r.winner_rankings = winner.rankings;
-  r.sparse_candidates = std::move(results);
-  r.anchors = std::move(best_run.anchors);
-  r.dense_triplet = std::move(best_run.triplet);
-  r.dense = std::move(best_run.dense);
-  r.orientation = best_run.orientation;
-  r.twin = best_run.twin;
-  r.trusted_twin = best_run.trusted;
-  r.polish_rows = rows.computed_rows();
-  r.map = r.dense.map;
-  r.times.dense = since(t0) - r.times.fine;
-  say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", r.anchors.size(),
-                  r.dense.mean_candidates, r.dense.unmatched, r.times.dense));
-  // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as
-  // possible from the dense map; each matched vertex takes the target vertex nearest its deformed place.
-  if (o.nonrigid.enabled) {
     t0 = Clock::now();
-    NonrigidIcpOptions nonrigid = o.nonrigid;
-    if (topology_differs && o.nonrigid_robust_strain_under_noise > 0) nonrigid.robust_strain = o.nonrigid_robust_strain_under_noise;
-    const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, r.map, nonrigid);
-    r.map = deformed.map;
-    r.nonrigid_moved = deformed.moved;
-    if (deformed.iterations > 0) {
-      r.nonrigid_start = deformed.started_at_map ? "map" : "rigid";
-      r.nonrigid_energy = deformed.energy;
-      r.nonrigid_other_energy = deformed.other_energy;
+    // Stage 5b (not in the paper, polish.h): the winner's samples are polished against each other,
+    // starting from its supplemented robust map, and the dense map is drawn again from the polished
+    // samples, with the winner triplet's targets taken from them.
+    if (o.polish.enabled) {
+      out.orientation_before_polish = fin_run.orientation;
+      if (fin_have_polished) {
+        if (o.select_sweeps >= o.polish.max_sweeps) {
+          out.polished = std::move(fin_polished);  // already polished to the end
+        } else {
+          out.polished = polish_samples(*S, *T, fin_polished.map, o.polish, &rows);
+          if (fin_polished.distortion < out.polished.distortion) out.polished = std::move(fin_polished);
+        }
+      } else {
+        out.polished = polish_samples(*S, *T, fin_run.anchors, o.polish, &rows);
+      }
+      // Stage 5c (not in the paper, polish.h): an isometry is injective. Where two samples far apart share
+      // an image and the HKS names the one that does not belong there, it is sent away and the samples
+      // are polished again (the TOSCA dog's hind paw on the tail tip).
+      out.folds = fold_count(*S, *T, out.polished.map, o.polish);
+      if (o.fold_guard && out.polished.sweeps > 0 && out.folds > 0) {
+        PolishOptions guarded = o.polish;
+        guarded.fold_guard = true;
+        out.polished = polish_samples(*S, *T, out.polished.map, guarded, &rows);
+        say(fmt::format("fold guard: {} fold pairs, {} after polishing again", out.folds, fold_count(*S, *T, out.polished.map, o.polish)));
+      }
+      // Stage 5d (not in the paper, polish.h): a fold the HKS cannot decide (mirror partners, the TOSCA
+      // cat's two hind paws on the right one) is undone each way, and the lower objective wins.
+      if (o.mirror_folds && out.polished.sweeps > 0) {
+        PolishOptions p = o.polish;
+        p.fold_guard = o.fold_guard;
+        const double before = out.polished.objective;
+        out.mirror_folds = undo_mirror_folds(*S, *T, out.polished, p, o.mirror_fold_rounds, &rows);
+        if (out.mirror_folds > 0)
+          say(fmt::format("mirror folds: {} undone, objective {:.5f} -> {:.5f}", out.mirror_folds, before, out.polished.objective));
+      }
+      // Stage 5e (not in the paper, polish.h): where one shape has more handles, its shortcuts pull the
+      // polished images; the winner is polished again, from its polished samples, with only the side of
+      // each pair's difference that the noise cannot cause counted. The mirror folds' apart rules are
+      // not carried over (fold_count is reported before this stage).
+      out.shortcut_side = o.shortcuts_under_noise ? shortcut_sign : 0;  // for 5e, 5f and the dense map's masks
+      // The winner's later polishings (5e, 5f): with the fold guard, and one-sided where 5e runs.
+      auto winner_polishing = [&](int sweeps) {
+        PolishOptions p = o.polish;
+        p.fold_guard = o.fold_guard;
+        p.shortcut_sign = out.shortcut_side;
+        p.shortcut_cap_radii = o.shortcut_cap_radii;
+        p.max_sweeps = sweeps;
+        return p;
+      };
+      if (out.shortcut_side != 0 && out.polished.sweeps > 0) {
+        const PolishOptions p = winner_polishing(o.shortcut_sweeps);
+        const double before = out.polished.distortion;
+        out.polished = polish_samples(*S, *T, out.polished.map, p, &rows);
+        say(fmt::format("shortcut polish: distortion {:.2f} -> {:.2f} edges (both sides; it weighs one), {} sweeps", before / T->mean_edge,
+                        out.polished.distortion / T->mean_edge, out.polished.sweeps));
+      }
+      // Stage 5f (not in the paper, polish.h): the winner's samples polished again with the HKS prior,
+      // which ties each image to the local shape where the distances alone let the images slide together.
+      if (o.hks_prior > 0 && (homeomorphic || o.hks_prior_under_noise) && out.polished.sweeps > 0) {
+        PolishOptions p = winner_polishing(o.hks_sweeps);
+        p.hks_weight = o.hks_prior;
+        const double before = out.polished.distortion;
+        out.polished = polish_samples(*S, *T, out.polished.map, p, &rows);
+        out.hks_prior_on = true;
+        say(fmt::format("HKS polish: distortion {:.2f} -> {:.2f} edges, {} sweeps", before / T->mean_edge,
+                        out.polished.distortion / T->mean_edge, out.polished.sweeps));
+      }
+      // Stage 5g (not in the paper, polish.h): fine anchors. The samples are continued by farthest points
+      // up to `fine_anchors`, each placed against the polished samples and all polished together; the
+      // dense map's local refinement then re-places each image against its nearest fine anchors.
+      if (o.fine_anchors > S->num_samples() && o.dense.refine_anchors > 0 && out.polished.sweeps > 0 &&
+          (homeomorphic || o.fine_under_noise)) {
+        const auto t_fine = Clock::now();
+        const std::vector<int> points = farthest_points_beyond_samples(*S, o.fine_anchors);
+        PolishOptions p = winner_polishing(o.fine_sweeps);
+        p.hks_weight = out.hks_prior_on ? o.fine_hks_prior : 0.0;
+        p.local_radius = o.fine_radius;
+        p.weight_sigma_radii = o.fine_weight_radii;
+        p.alternate_halves = o.fine_alternate;
+        out.fine = polish_points(*S, *T, points, out.polished.map, p, &rows);
+        out.times.fine = since(t_fine);
+        say(fmt::format("fine anchors: {} points polished, distortion {:.2f} edges, {} sweeps ({:.2f} s)", out.fine.map.size(),
+                        out.fine.distortion / T->mean_edge, out.fine.sweeps, out.times.fine));
+      }
+      adopt_polished(fin_run, out.polished.map, SparseMap(fin_run.triplet));
+      // The polishing is over: its row cache and every row but the winner's are freed before the full
+      // dense map, which allocates its own tables.
+      rows.release();
+      std::vector<int> keep;
+      for (const VertexMatch& m : fin_run.anchors) keep.push_back(m.target);
+      for (const VertexMatch& m : fin_run.triplet) keep.push_back(m.target);
+      for (const VertexMatch& m : out.fine.map) keep.push_back(m.target);
+      T->retain_rows(keep);
+      DenseOptions dense = o.dense;
+      dense.shortcut_sign = out.shortcut_side;
+      dense.refine_hks_weight = out.hks_prior_on ? o.dense_hks_prior : 0.0;
+      if (!out.fine.map.empty()) dense.refine_anchors = o.fine_refine_anchors;  // (stage 5g runs only with the refinement on)
+      fin_run.dense = dense_map(*S, *T, fin_run.anchors, fin_run.triplet, dense, {}, out.fine.map);
+      if (dense.shortcut_sign != 0)
+        say(fmt::format("shortcuts: {} anchor pairs shortened by the noise, {} source vertices ignore some anchors",
+                        fin_run.dense.shortcut_pairs, fin_run.dense.shortcut_vertices));
+      fin_run.orientation = orientation_agreement(*S, *T, fin_run.anchors);
+      say(fmt::format("polish: {} samples, distortion {:.2f} edges, {} sweeps{}", out.polished.map.size(),
+                      out.polished.distortion / T->mean_edge, out.polished.sweeps,
+                      fin_run.trusted ? " (trusted twin)" : fin_run.twin ? " (reflected twin)" : ""));
     }
-    r.times.nonrigid = since(t0);
-    say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
-                    deformed.moved, S->num_vertices() - r.dense.unmatched, r.times.nonrigid));
+    const Finalist& winner = refined_finalists[fin_chosen];
+    out.refined = winner.refined;
+    out.refined_distortion = winner.score;
+    out.sparse = results[winner.job];
+    out.winner_candidate = jobs[winner.job].candidate;
+    out.winner_rankings = winner.rankings;
+      out.anchors = std::move(fin_run.anchors);
+    out.dense_triplet = std::move(fin_run.triplet);
+    out.dense = std::move(fin_run.dense);
+    out.orientation = fin_run.orientation;
+    out.twin = fin_run.twin;
+    out.trusted_twin = fin_run.trusted;
+    out.polish_rows = rows.computed_rows();
+    out.map = out.dense.map;
+    out.times.dense = since(t0) - out.times.fine;
+    say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", out.anchors.size(),
+                    out.dense.mean_candidates, out.dense.unmatched, out.times.dense));
+    // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as
+    // possible from the dense map; each matched vertex takes the target vertex nearest its deformed place.
+    if (o.nonrigid.enabled) {
+      t0 = Clock::now();
+      NonrigidIcpOptions nonrigid = o.nonrigid;
+      if (topology_differs && o.nonrigid_robust_strain_under_noise > 0) nonrigid.robust_strain = o.nonrigid_robust_strain_under_noise;
+      const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, out.map, nonrigid);
+      out.map = deformed.map;
+      out.nonrigid_moved = deformed.moved;
+      if (deformed.iterations > 0) {
+        out.nonrigid_start = deformed.started_at_map ? "map" : "rigid";
+        out.nonrigid_energy = deformed.energy;
+        out.nonrigid_other_energy = deformed.other_energy;
+      }
+      out.times.nonrigid = since(t0);
+      say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
+                      deformed.moved, S->num_vertices() - out.dense.unmatched, out.times.nonrigid));
+    }
+  };
+  if (!rival) {
+    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen);
+  } else {
+    // Stage 6 as the selection's last word (MatchOptions::rival_gap): the runner-up class is finished
+    // too, and the lower final objective of stage 6 wins.
+    MatchResult alt = r;
+    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen);
+    const auto t_rival = Clock::now();
+    say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) finished too", rival->what, rival->gap));
+    alt.extremity_rigidity = rival->rigidity;
+    finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist);
+    const double rival_seconds = since(t_rival);
+    const bool rival_wins = alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 && alt.nonrigid_energy < r.nonrigid_energy;
+    say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): the {} wins",
+                    r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "rival" : "winner"));
+    const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
+    // The time of the one that lost is the rival's time; the stage times are the winner's.
+    const double loser_seconds = rival_wins ? r.times.dense + r.times.fine + r.times.nonrigid : rival_seconds;
+    if (rival_wins) {
+      for (SelectionCandidate& sc : alt.selection) sc.wins = false;
+      alt.selection[rival->selection_index].wins = true;
+      r = std::move(alt);
+    }
+    r.rival_what = rival->what;
+    r.rival_key_gap = rival->gap;
+    r.rival_energy = rival_energy;
+    r.leader_energy = leader_energy;
+    r.rival_won = rival_wins;
+    r.times.rival = loser_seconds;
   }
+  r.sparse_candidates = std::move(results);
   r.times.total = since(start);
   return r;
 }
@@ -1027,6 +1112,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"rigidity_snap_radius", o.rigidity.snap_radius},
       {"rigidity_snap_share", o.rigidity.snap_share},
       {"class_orientation_weight", o.class_orientation_weight},
+      {"rival_gap", o.rival_gap},
+      {"rival_flip_radii", o.rival_flip_radii},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
@@ -1144,13 +1231,19 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"nonrigid_start", r.nonrigid_start},
                 {"nonrigid_energy", r.nonrigid_energy},
                 {"nonrigid_other_energy", r.nonrigid_other_energy}};
+  j["rival"] = r.rival_what.empty() ? nlohmann::json(nullptr)
+                                    : nlohmann::json{{"what", r.rival_what},
+                                                     {"key_gap_edges", r.rival_key_gap},
+                                                     {"nonrigid_energy", r.rival_energy},
+                                                     {"leader_nonrigid_energy", r.leader_energy},
+                                                     {"won", r.rival_won}};
   j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
                   {"loop_lengths_edges", r.handle_loops},
                   {"spectral_distance", r.handle_spectral}};
   j["times"] = {{"handles", r.times.handles}, {"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense}, {"nonrigid", r.times.nonrigid},
-                {"total", r.times.total}};
+                {"rival", r.times.rival}, {"total", r.times.total}};
   return j;
 }
 

@@ -1168,6 +1168,40 @@ TEST(Matcher, RealTunnelledScapeSourceNeedsTheTubesPassedOver) {
   EXPECT_GT(evaluate_map(p->target, f.map, truth).d_grd, 40.0);
 }
 
+// SCAPE mesh003 with three tunnels (seed 3) against mesh004 (NOTES.md section 68). After stage 0's
+// cuts the selection's winner swaps the head and the raised hand (D_grd 23.2); the runner-up class,
+// 0.91 edges higher in key, is right. Both are finished through stage 6, whose final objective
+// (1.05e-5 against 1.26e-5 per vertex) names the runner-up (2.98).
+TEST(Matcher, RealTunnelledScapePairStageSixHasTheLastWord) {
+  auto p = real_pair("scape", "mesh003", "mesh004", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=3,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  ASSERT_FALSE(r.rival_what.empty());
+  EXPECT_GT(r.rival_key_gap, 0.0);
+  EXPECT_LT(r.rival_key_gap, MatchOptions{}.rival_gap);
+  EXPECT_TRUE(r.rival_won);
+  EXPECT_LT(r.rival_energy, r.leader_energy);
+  EXPECT_EQ(r.nonrigid_energy, r.rival_energy);
+  EXPECT_GT(r.times.rival, 0.0);
+  // The selection's record names the rival as the one that won, and its class key is not the lowest.
+  int wins = 0;
+  double lowest_key = std::numeric_limits<double>::infinity(), winner_key = 0;
+  for (const SelectionCandidate& c : r.selection) {
+    if (c.rigidity_class >= 0) lowest_key = std::min(lowest_key, c.class_key);
+    if (!c.wins) continue;
+    ++wins;
+    EXPECT_EQ(c.what, r.rival_what);
+    winner_key = c.class_key;
+  }
+  EXPECT_EQ(wins, 1);
+  EXPECT_NEAR(winner_key - lowest_key, r.rival_key_gap, 1e-9);
+  EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 5.0);
+  const auto report = match_report(r, {});
+  EXPECT_EQ(report.at("rival").at("won"), true);
+}
+
 // Stage 0 on SCAPE mesh005 with three tunnels (seed 1) against mesh006: every handle of the noisy
 // shape is cut round its tube, the tubes go, and the pair is matched as a clean one (the Euler
 // characteristics agree again): D_grd 1.80 against 2.09 on the clean pair. Uncut, the brute force has

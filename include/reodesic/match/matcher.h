@@ -302,6 +302,23 @@ struct MatchOptions {
   // target as rigidly as possible, each matched vertex then taking the target vertex nearest its
   // deformed place.
   NonrigidIcpOptions nonrigid;
+  // Stage 6 as the selection's last word (not in the paper): where the selection's runner-up class
+  // (selection.h) has a key within this many target mean edges of the winner's, its candidate is
+  // finished too (stages 5b-6), and the lower final objective of stage 6 (ARAP energy plus pulls, per
+  // vertex) wins. The polished distortion and the extremities' rigidity judge samples; stage 6 judges
+  // the whole dense map, which must bend the source far from rigid where it sends a part to the wrong
+  // place. 0 = off. Over 89 pairs run with both classes (SCAPE, FAUST, TOSCA, SHREC'19, the shortcut
+  // set, both remeshed sets, three tunnel draws), the lower objective went with the better map on 65
+  // of the 69 where the two differ; against it: bodies turned round 1.1-1.7 edges behind (SCAPE
+  // 008->009 with tunnels) and one pair of two wrong maps. Within 1 edge it changes SCAPE with tunnels
+  // (three draws) 3.35 -> 2.72 and TOSCA-remeshed 2.00 -> 1.65, and no pair for the worse (NOTES.md
+  // section 68). Not where stage 6 has robust weights (under noise; see nonrigid_robust_strain_under_noise).
+  double rival_gap = 1.0;
+  // ... unless the runner-up only swaps symmetric extremities of the winner (symmetric_pairs on the
+  // source, each swapped image within this many target sampling radii of its partner's, every other
+  // within as many of its own): a body turned round deforms nearly rigidly too, and the key's
+  // rigidity judges it instead.
+  double rival_flip_radii = 2.0;
   // Stage 0 (not in the paper, handles.h): where one shape has more handles than the other (2C - chi
   // - B, twice the genus), the excess is cut off that shape before anything else: a short loop round
   // each handle (a tunnel's tube, a glued contact's neck) cut and both sides capped, so that the two
@@ -338,9 +355,10 @@ struct MatchOptions {
 // Seconds per stage (Section 4.10). `selection`: the flip check and the polishing of every finalist and
 // twin (stage 5); `fine`: stage 5g's fine anchors; `dense`: the winner's other polishings and the dense
 // map (4.7), which the paper's "dense" holds together with its selection; `nonrigid`: stage 6.
-// `handles`: stage 0's cuts (0 where none ran).
+// `handles`: stage 0's cuts (0 where none ran). `rival`: stages 5b-6 of the candidate that lost the
+// last word (MatchOptions::rival_gap; 0 where none was finished).
 struct StageTimes {
-  double handles = 0, laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, nonrigid = 0, total = 0;
+  double handles = 0, laplacian = 0, eigen = 0, sampling = 0, brute = 0, sparse = 0, refine = 0, selection = 0, fine = 0, dense = 0, nonrigid = 0, rival = 0, total = 0;
 };
 
 // One candidate of the selection (stage 5): a refined finalist's dense map or its reflected or trusted
@@ -395,6 +413,11 @@ struct MatchResult {
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
   std::string nonrigid_start;           // stage 6: the winning start ("rigid", "map"; empty if it did not run)
   double nonrigid_energy = 0, nonrigid_other_energy = 0;  // stage 6: the objective at the end of the winning start and of the other (0 with one start)
+  // The selection's runner-up where it was finished too (MatchOptions::rival_gap; `rival_what` empty
+  // otherwise): how much higher its class key was, both stage-6 objectives, and whether it won.
+  std::string rival_what;
+  double rival_key_gap = 0, rival_energy = 0, leader_energy = 0;
+  bool rival_won = false;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin
