@@ -898,8 +898,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist);
     const double rival_seconds = since(t_rival);
     const bool rival_wins = alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 && alt.nonrigid_energy < r.nonrigid_energy;
-    say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): the {} wins",
-                    r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "rival" : "winner"));
+    say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
+                    r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
     const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
     // The time of the one that lost is the rival's time; the stage times are the winner's.
     const double loser_seconds = rival_wins ? r.times.dense + r.times.fine + r.times.nonrigid : rival_seconds;
