@@ -676,8 +676,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         return swapped;
       };
       // Nor where stage 6 weighs the edges down by their strain (under noise): a wrong map's strained
-      // parts then cost little, and fewer matched vertices pull less (TOPKIDS, every candidate its own
-      // class there: kid14 29.5 -> 32.3, kid15 19.8 % -> 46.5 % unmatched; NOTES.md section 68).
+      // parts then cost little, and the objective does not see how much of the dense map the
+      // consistency filter left unmatched (stage 6 gives every vertex an image): TOPKIDS, every
+      // candidate its own class there, kid14 29.5 -> 32.3, kid15 19.8 % -> 46.5 % unmatched (NOTES.md
+      // section 68).
       const bool robust_stage6 = o.nonrigid.robust_strain > 0 || (topology_differs && o.nonrigid_robust_strain_under_noise > 0);
       if (ranking.runner_up != CandidateRanking::npos && o.rival_gap > 0 && o.nonrigid.enabled && !robust_stage6 &&
           ranking.runner_up_gap < o.rival_gap &&
