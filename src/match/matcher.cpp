@@ -470,6 +470,13 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   bool have_polished = false;
   const std::size_t tries = o.orientation_check ? std::min<std::size_t>(refined_finalists.size(), scorings * orders.size() * static_cast<std::size_t>(std::max(1, o.orientation_tries))) : 1;
   PolishRowCache rows(*T);  // shared by every polishing run of this match
+  // The target vertices whose distance rows a candidate's run and polished samples read.
+  auto rows_of = [](std::vector<int>& out, const DenseRun& run, const PolishResult* polished) {
+    for (const VertexMatch& m : run.anchors) out.push_back(m.target);
+    for (const VertexMatch& m : run.triplet) out.push_back(m.target);
+    if (polished)
+      for (const VertexMatch& m : polished->map) out.push_back(m.target);
+  };
   struct Rival {  // the selection's runner-up, finished too where its key is close (MatchOptions::rival_gap)
     DenseRun run;
     PolishResult polished;
@@ -590,12 +597,6 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // candidate at 60K vertices). After each candidate only the rows from before the selection and
     // those of the winner so far are kept; a candidate that wins later gets its rows back below.
     const std::vector<int> rows_before = T->extra_row_vertices();
-    auto rows_of = [](std::vector<int>& out, const DenseRun& run, const PolishResult* polished) {
-      for (const VertexMatch& m : run.anchors) out.push_back(m.target);
-      for (const VertexMatch& m : run.triplet) out.push_back(m.target);
-      if (polished)
-        for (const VertexMatch& m : polished->map) out.push_back(m.target);
-    };
     auto drop_losers = [&] {
       std::vector<int> keep = rows_before;
       if (!keeping.empty()) rows_of(keep, keeping[ranking.winner].run, &keeping[ranking.winner].polished);
@@ -703,10 +704,6 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       chosen = fallback_finalist;
       winner_what = fallback_what;
     }
-    // The winner's rows, if it lost them while another led.
-    std::vector<int> winner_rows;
-    rows_of(winner_rows, best_run, have_polished ? &best_polished : nullptr);
-    T->ensure_rows(winner_rows);
     const bool best_passes = !keeping.empty();
     say(fmt::format("selection: {} candidates ({} polished, {} keep the orientation), {} wins: orientation agreement "
                     "{:.2f}{}{}{}",
@@ -738,10 +735,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                     std::size_t fin_chosen) {
     {  // its rows on T, if it lost them while another candidate led (or another was finished first)
       std::vector<int> need;
-      for (const VertexMatch& m : fin_run.anchors) need.push_back(m.target);
-      for (const VertexMatch& m : fin_run.triplet) need.push_back(m.target);
-      if (fin_have_polished)
-        for (const VertexMatch& m : fin_polished.map) need.push_back(m.target);
+      rows_of(need, fin_run, fin_have_polished ? &fin_polished : nullptr);
       T->ensure_rows(need);
     }
     t0 = Clock::now();
@@ -893,7 +887,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     // Stage 6 as the selection's last word (MatchOptions::rival_gap): the runner-up class is finished
     // too, and the lower final objective of stage 6 wins.
     MatchResult alt = r;
+    const auto t_leader = Clock::now();
     finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen);
+    const double leader_seconds = since(t_leader);
     const auto t_rival = Clock::now();
     say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) finished too", rival->what, rival->gap));
     alt.extremity_rigidity = rival->rigidity;
@@ -904,7 +900,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
                     r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
     const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
     // The time of the one that lost is the rival's time; the stage times are the winner's.
-    const double loser_seconds = rival_wins ? r.times.dense + r.times.fine + r.times.nonrigid : rival_seconds;
+    const double loser_seconds = rival_wins ? leader_seconds : rival_seconds;
     if (rival_wins) {
       for (SelectionCandidate& sc : alt.selection) sc.wins = false;
       alt.selection[rival->selection_index].wins = true;

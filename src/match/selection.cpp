@@ -41,18 +41,16 @@ CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
     r.class_of[i] = joined;
     rigidities[static_cast<std::size_t>(joined)].push_back(candidates[i].rigidity);
   }
-  std::size_t best = 0;
-  for (std::size_t c = 0; c < r.founder.size(); ++c) {
-    r.key.push_back(candidates[r.founder[c]].distortion + weight * median(rigidities[c]));
-    // Classes are founded in the order of distortion; a tie in key goes to the founder that came first.
-    if (c > 0 && (r.key[c] < r.key[best] || (r.key[c] == r.key[best] && r.founder[c] < r.founder[best]))) best = c;
-  }
-  // The runner-up class: the lowest key after the winner's, under the same tie rule.
-  std::size_t second = r.founder.size();
   for (std::size_t c = 0; c < r.founder.size(); ++c)
-    if (c != best && (second == r.founder.size() || r.key[c] < r.key[second] ||
-                      (r.key[c] == r.key[second] && r.founder[c] < r.founder[second])))
-      second = c;
+    r.key.push_back(candidates[r.founder[c]].distortion + weight * median(rigidities[c]));
+  // The classes by key; classes are founded in the order of distortion, and a tie in key goes to the
+  // founder that came first. The first is the winner's class, the second the runner-up's.
+  std::vector<std::size_t> by_key(r.founder.size());
+  std::iota(by_key.begin(), by_key.end(), std::size_t{0});
+  std::stable_sort(by_key.begin(), by_key.end(), [&](std::size_t a, std::size_t b) {
+    return r.key[a] < r.key[b] || (r.key[a] == r.key[b] && r.founder[a] < r.founder[b]);
+  });
+  const std::size_t best = by_key[0];
   // Within a class: distortion plus the orientation term, ties to the earlier candidate.
   auto score = [&](std::size_t i) { return candidates[i].distortion + orientation_weight * (1 - candidates[i].orientation); };
   auto elect = [&](std::size_t c) {
@@ -62,9 +60,9 @@ CandidateRanking rank_candidates(const std::vector<RankedCandidate>& candidates,
     return w;
   };
   r.winner = elect(best);
-  if (second < r.founder.size()) {
-    r.runner_up = elect(second);
-    r.runner_up_gap = r.key[second] - r.key[best];
+  if (by_key.size() > 1) {
+    r.runner_up = elect(by_key[1]);
+    r.runner_up_gap = r.key[by_key[1]] - r.key[best];
   }
   return r;
 }
