@@ -212,7 +212,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.3f},{},{}\n",
                          name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
                          r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.selection, t.fine, t.dense,
-                         t.nonrigid, t.handles, t.rival, r.rival_what.empty() ? "" : r.rival_won ? "won" : "lost", r.orientation,
+                         t.nonrigid, t.handles, t.rival, r.rival_what.empty() ? "" : r.rival_won ? "won" : r.rival_stopped ? "stopped" : "lost", r.orientation,
                          iso_csv, mirror_csv);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.

@@ -731,8 +731,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   }
   r.times.selection = since(t0);
   // Stages 5b-6 for one candidate of the selection, into `out` (the selection's fields already set).
+  // `bar`: the other candidate's stage-6 trace where this one is a rival (its stage 6 stops early once
+  // it cannot win), else empty.
   auto finish = [&](MatchResult& out, DenseRun fin_run, PolishResult fin_polished, bool fin_have_polished,
-                    std::size_t fin_chosen) {
+                    std::size_t fin_chosen, const std::vector<double>& bar) {
     {  // its rows on T, if it lost them while another candidate led (or another was finished first)
       std::vector<int> need;
       rows_of(need, fin_run, fin_have_polished ? &fin_polished : nullptr);
@@ -868,13 +870,17 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       t0 = Clock::now();
       NonrigidIcpOptions nonrigid = o.nonrigid;
       if (topology_differs && o.nonrigid_robust_strain_under_noise > 0) nonrigid.robust_strain = o.nonrigid_robust_strain_under_noise;
-      const NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, out.map, nonrigid);
+      NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, out.map, nonrigid, bar);
       out.map = deformed.map;
       out.nonrigid_moved = deformed.moved;
       if (deformed.iterations > 0) {
         out.nonrigid_start = deformed.started_at_map ? "map" : "rigid";
         out.nonrigid_energy = deformed.energy;
         out.nonrigid_other_energy = deformed.other_energy;
+        out.nonrigid_iterations = deformed.iterations;
+        out.nonrigid_other_iterations = deformed.other_iterations;
+        out.nonrigid_stopped = deformed.stopped;
+        out.nonrigid_trace = std::move(deformed.trace);
       }
       out.times.nonrigid = since(t0);
       say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
@@ -882,22 +888,30 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     }
   };
   if (!rival) {
-    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen);
+    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen, {});
   } else {
     // Stage 6 as the selection's last word (MatchOptions::rival_gap): the runner-up class is finished
     // too, and the lower final objective of stage 6 wins.
     MatchResult alt = r;
     const auto t_leader = Clock::now();
-    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen);
+    finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen, {});
     const double leader_seconds = since(t_leader);
     const auto t_rival = Clock::now();
     say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) finished too", rival->what, rival->gap));
     alt.extremity_rigidity = rival->rigidity;
-    finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist);
+    finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist, r.nonrigid_trace);
     const double rival_seconds = since(t_rival);
-    const bool rival_wins = alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 && alt.nonrigid_energy < r.nonrigid_energy;
-    say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
-                    r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
+    const bool rival_wins =
+        !alt.nonrigid_stopped && alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 && alt.nonrigid_energy < r.nonrigid_energy;
+    if (alt.nonrigid_stopped) {
+      const std::size_t at = static_cast<std::size_t>(alt.nonrigid_iterations / std::max(1, o.nonrigid.checkpoint_every)) - 1;
+      say(fmt::format("stage 6 decides: the rival stopped at iteration {}, objective {:.4g} against the selection's winner's {:.4g} "
+                      "there: the winner stays",
+                      alt.nonrigid_iterations, alt.nonrigid_energy, at < r.nonrigid_trace.size() ? r.nonrigid_trace[at] : r.nonrigid_energy));
+    } else {
+      say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
+                      r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
+    }
     const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
     // The time of the one that lost is the rival's time; the stage times are the winner's.
     const double loser_seconds = rival_wins ? leader_seconds : rival_seconds;
@@ -911,6 +925,8 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     r.rival_energy = rival_energy;
     r.leader_energy = leader_energy;
     r.rival_won = rival_wins;
+    r.rival_iterations = alt.nonrigid_iterations;
+    r.rival_stopped = alt.nonrigid_stopped;
     r.times.rival = loser_seconds;
   }
   r.sparse_candidates = std::move(results);
@@ -1112,6 +1128,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"class_orientation_weight", o.class_orientation_weight},
       {"rival_gap", o.rival_gap},
       {"rival_flip_radii", o.rival_flip_radii},
+      {"rival_stop_margin", o.nonrigid.stop_margin},
+      {"rival_stop_from", o.nonrigid.stop_from},
       {"mirror_folds", o.mirror_folds},
       {"mirror_fold_rounds", o.mirror_fold_rounds},
       {"apart_radii", o.polish.apart_radii},
@@ -1228,12 +1246,16 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"nonrigid_moved", r.nonrigid_moved},
                 {"nonrigid_start", r.nonrigid_start},
                 {"nonrigid_energy", r.nonrigid_energy},
-                {"nonrigid_other_energy", r.nonrigid_other_energy}};
+                {"nonrigid_other_energy", r.nonrigid_other_energy},
+                {"nonrigid_iterations", r.nonrigid_iterations},
+                {"nonrigid_other_iterations", r.nonrigid_other_iterations}};
   j["rival"] = r.rival_what.empty() ? nlohmann::json(nullptr)
                                     : nlohmann::json{{"what", r.rival_what},
                                                      {"key_gap_edges", r.rival_key_gap},
                                                      {"nonrigid_energy", r.rival_energy},
                                                      {"leader_nonrigid_energy", r.leader_energy},
+                                                     {"nonrigid_iterations", r.rival_iterations},
+                                                     {"stopped_early", r.rival_stopped},
                                                      {"won", r.rival_won}};
   j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
                   {"loop_lengths_edges", r.handle_loops},

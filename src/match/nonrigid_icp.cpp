@@ -181,212 +181,263 @@ std::unique_ptr<Prepared> prepare(const Mesh& source, const Mesh& target, const 
   return prep;
 }
 
-// One run of the deformation, from the rigid alignment or (at_map) from the map's images.
-NonrigidIcpResult deform(const Prepared& prep, const Mesh& source, const std::vector<int>& map,
-                         const NonrigidIcpOptions& options, bool at_map) {
-  NonrigidIcpResult result;
-  result.map = map;
-  result.deformed = source.V;  // as it is, should the factorisation fail
-  const int n = source.num_vertices();
-  const Points& P = prep.P;
-  const Points& Q = prep.Q;
-  const TargetTree& tree = *prep.tree;
-  Points X = prep.aligned;
-  std::vector<Eigen::Matrix3d> R(static_cast<std::size_t>(n), prep.R0);
-
-  // The global step's matrix, L + lambda I, is the same in every iteration of a level: factored once
-  // a level. A vertex without an image is pulled to where it is (no pull at all).
-  Neighbourhoods nb = prep.nb;  // the robust weights change it
-  const std::vector<double> base_weights = nb.weights;
-  double lambda = 0;
-  const double base_mean_degree = nb.degree.mean();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
-  auto factor = [&](double weight) {
-    lambda = weight * base_mean_degree;
-    std::vector<Eigen::Triplet<double>> entries;
-    for (int v = 0; v < n; ++v) {
-      entries.emplace_back(v, v, nb.degree[v] + lambda);
-      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k)
-        entries.emplace_back(v, nb.neighbors[static_cast<std::size_t>(k)], -nb.weights[static_cast<std::size_t>(k)]);
+// One run of the deformation, from the rigid alignment or (at_map) from the map's images, one
+// iteration per step(), so that several runs can go in lockstep and be compared on the way
+// (NonrigidIcpOptions::stop_margin).
+class Deformation {
+ public:
+  Deformation(const Prepared& prep, const Mesh& source, const std::vector<int>& map, const NonrigidIcpOptions& options,
+              bool at_map)
+      : prep_(prep), source_(source), map_(map), options_(options), n_(source.num_vertices()), X_(prep.aligned),
+        R_(static_cast<std::size_t>(n_), prep.R0), nb_(prep.nb), base_weights_(nb_.weights),
+        base_mean_degree_(nb_.degree.mean()), image_(map), last_nearest_(static_cast<std::size_t>(n_), -1),
+        two_sided_(options.reverse_weight > 0), target_n_(static_cast<int>(prep.Q.rows())),
+        reverse_sum_(Points::Zero(two_sided_ ? n_ : 0, 3)), reverse_count_(two_sided_ ? static_cast<std::size_t>(n_) : 0, 0),
+        chosen_(two_sided_ ? static_cast<std::size_t>(target_n_) : 0, -1), b_(n_, 3) {
+    // Started at the map: matched vertices at their images, every rotation fitted to that (SVD).
+    if (at_map) {
+      for (int v = 0; v < n_; ++v)
+        if (map[static_cast<std::size_t>(v)] >= 0) X_.row(v) = prep.Q.row(map[static_cast<std::size_t>(v)]);
+      for_each_vertex(n_, [&](int v) { R_[static_cast<std::size_t>(v)] = nearest_rotation(edge_covariance(v)); });
     }
-    Eigen::SparseMatrix<double> A(n, n);
-    A.setFromTriplets(entries.begin(), entries.end());
-    solver.compute(A);
-    return solver.info() == Eigen::Success;  // always, for lambda > 0: A is diagonally dominant
-  };
-  // The ARAP local step's matrix at v: its weighted edges before (rows) against after (columns).
-  auto edge_covariance = [&](int v) {
-    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int u = nb.neighbors[static_cast<std::size_t>(k)];
-      covariance += nb.weights[static_cast<std::size_t>(k)] * (P.row(v) - P.row(u)).transpose() * (X.row(v) - X.row(u));
-    }
-    return covariance;
-  };
-  // Started at the map: matched vertices at their images, every rotation fitted to that (SVD).
-  if (at_map) {
-    for (int v = 0; v < n; ++v)
-      if (map[static_cast<std::size_t>(v)] >= 0) X.row(v) = Q.row(map[static_cast<std::size_t>(v)]);
-    for_each_vertex(n, [&](int v) { R[static_cast<std::size_t>(v)] = nearest_rotation(edge_covariance(v)); });
+    levels_ = std::max(1, options.levels);
+    first_weight_ = options.initial_data_weight > 0 ? options.initial_data_weight : options.data_weight;
+    max_distance_ = options.max_distance_edges * prep.target_edge;
+    map_reach_ = options.map_reach_edges * prep.target_edge;
+    reverse_reach_ = options.reverse_reach_edges * prep.target_edge;
   }
-  const int levels = std::max(1, options.levels);
-  const double first_weight = options.initial_data_weight > 0 ? options.initial_data_weight : options.data_weight;
 
-  const double max_distance = options.max_distance_edges * prep.target_edge;
-  const double map_reach = options.map_reach_edges * prep.target_edge;
-  std::vector<int> image = map;
-  // The nearest target vertex to v's place, as the k-d tree gives it, bounded by the distance to the
-  // previous iteration's nearest: the places move little from one iteration to the next, so the bound
-  // prunes most of the tree. The same vertex as an unbounded search (ties too: the traversal order is
-  // the query's, and every node that can hold a point at the nearest distance is still visited).
-  std::vector<int> last_nearest(static_cast<std::size_t>(n), -1);
-  auto nearest_one = [&](int v, const double* query, Eigen::Index& index, double& squared) {
-    nanoflann::KNNResultSet<double, Eigen::Index> found(1);
-    found.init(&index, &squared);
-    const int last = last_nearest[static_cast<std::size_t>(v)];
-    if (last >= 0) {
-      double bound = 0;
-      for (int c = 0; c < 3; ++c) bound += (query[c] - Q(last, c)) * (query[c] - Q(last, c));
-      squared = bound * (1 + 1e-9) + std::numeric_limits<double>::min();  // the previous nearest is inside
-    }
-    tree.index->findNeighbors(found, query, nanoflann::SearchParams());
-    if (found.size() == 0 && (last < 0 || tree.index->knnSearch(query, 1, &index, &squared) == 0)) return false;
-    last_nearest[static_cast<std::size_t>(v)] = static_cast<int>(index);
-    return true;
-  };
-  // The two-sided term (options.reverse_weight > 0): per source vertex, the sum and count of the target
-  // vertices whose nearest deformed source vertex it was in the last correspondence step.
-  const bool two_sided = options.reverse_weight > 0;
-  const double reverse_reach = options.reverse_reach_edges * prep.target_edge;
-  const int target_n = static_cast<int>(Q.rows());
-  Points reverse_sum = Points::Zero(two_sided ? n : 0, 3);
-  std::vector<int> reverse_count(two_sided ? static_cast<std::size_t>(n) : 0, 0);
-  std::vector<int> chosen(two_sided ? static_cast<std::size_t>(target_n) : 0, -1);
-  Points b(n, 3);
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    const int level = iteration * levels / options.iterations;
-    if (iteration == 0 || level != (iteration - 1) * levels / options.iterations) {
-      const double t = levels == 1 ? 1.0 : static_cast<double>(level) / (levels - 1);
-      if (!factor(first_weight * std::pow(options.data_weight / first_weight, t))) return result;
+  int iterations_done() const { return iteration_; }
+  bool failed() const { return failed_; }
+
+  // One iteration: the global step, the local step, the correspondences (and the target's side).
+  // False if the global step's matrix could not be factored (the run then stops where it is).
+  bool step() {
+    if (failed_) return false;
+    const int iteration = iteration_;
+    const Points& P = prep_.P;
+    const Points& Q = prep_.Q;
+    const int level = iteration * levels_ / options_.iterations;
+    if (iteration == 0 || level != (iteration - 1) * levels_ / options_.iterations) {
+      const double t = levels_ == 1 ? 1.0 : static_cast<double>(level) / (levels_ - 1);
+      if (!factor(first_weight_ * std::pow(options_.data_weight / first_weight_, t))) return fail();
     }
     // Robust weights (options.robust_strain > 0): every 20 iterations each edge's weight falls with its
     // strain, |(X_v - X_u) - R_v (P_v - P_u)| / |P_v - P_u|, as 1 / (1 + (strain / sigma)^2).
-    if (options.robust_strain > 0 && iteration > 0 && iteration % 20 == 0) {
-      for (int v = 0; v < n; ++v) {
+    if (options_.robust_strain > 0 && iteration > 0 && iteration % 20 == 0) {
+      for (int v = 0; v < n_; ++v) {
         double degree = 0;
-        for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-          const int u = nb.neighbors[static_cast<std::size_t>(k)];
+        for (int k = nb_.offsets[static_cast<std::size_t>(v)]; k < nb_.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+          const int u = nb_.neighbors[static_cast<std::size_t>(k)];
           const Eigen::Vector3d e = (P.row(v) - P.row(u)).transpose();
-          const double sv = ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(v)] * e).norm();
-          const double su = ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(u)] * e).norm();
-          const double strain = std::max(sv, su) / std::max(e.norm(), 1e-12) / options.robust_strain;
-          nb.weights[static_cast<std::size_t>(k)] = base_weights[static_cast<std::size_t>(k)] / (1 + strain * strain);
-          degree += nb.weights[static_cast<std::size_t>(k)];
+          const double sv = ((X_.row(v) - X_.row(u)).transpose() - R_[static_cast<std::size_t>(v)] * e).norm();
+          const double su = ((X_.row(v) - X_.row(u)).transpose() - R_[static_cast<std::size_t>(u)] * e).norm();
+          const double strain = std::max(sv, su) / std::max(e.norm(), 1e-12) / options_.robust_strain;
+          nb_.weights[static_cast<std::size_t>(k)] = base_weights_[static_cast<std::size_t>(k)] / (1 + strain * strain);
+          degree += nb_.weights[static_cast<std::size_t>(k)];
         }
-        nb.degree[v] = degree;
+        nb_.degree[v] = degree;
       }
-      const double keep = lambda;
-      if (!factor(keep / base_mean_degree)) return result;
-      lambda = keep;
+      const double keep = lambda_;
+      if (!factor(keep / base_mean_degree_)) return fail();
+      lambda_ = keep;
     }
     // Global step: the positions that best fit the rotated source edges and the images.
-    for_each_vertex(n, [&](int v) {
+    for_each_vertex(n_, [&](int v) {
       Eigen::RowVector3d row = Eigen::RowVector3d::Zero();
-      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-        const int u = nb.neighbors[static_cast<std::size_t>(k)];
-        row += (0.5 * nb.weights[static_cast<std::size_t>(k)] *
-                ((R[static_cast<std::size_t>(v)] + R[static_cast<std::size_t>(u)]) * (P.row(v) - P.row(u)).transpose()))
+      for (int k = nb_.offsets[static_cast<std::size_t>(v)]; k < nb_.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb_.neighbors[static_cast<std::size_t>(k)];
+        row += (0.5 * nb_.weights[static_cast<std::size_t>(k)] *
+                ((R_[static_cast<std::size_t>(v)] + R_[static_cast<std::size_t>(u)]) * (P.row(v) - P.row(u)).transpose()))
                    .transpose();
       }
-      const int t = image[static_cast<std::size_t>(v)];
-      Eigen::RowVector3d pull = t >= 0 ? Eigen::RowVector3d(Q.row(t)) : Eigen::RowVector3d(X.row(v));
-      if (two_sided && reverse_count[static_cast<std::size_t>(v)] > 0) {
+      const int t = image_[static_cast<std::size_t>(v)];
+      Eigen::RowVector3d pull = t >= 0 ? Eigen::RowVector3d(Q.row(t)) : Eigen::RowVector3d(X_.row(v));
+      if (two_sided_ && reverse_count_[static_cast<std::size_t>(v)] > 0) {
         const double own = t >= 0 ? 1.0 : 0.0;
-        pull = (own * pull + options.reverse_weight * reverse_sum.row(v)) /
-               (own + options.reverse_weight * reverse_count[static_cast<std::size_t>(v)]);
+        pull = (own * pull + options_.reverse_weight * reverse_sum_.row(v)) /
+               (own + options_.reverse_weight * reverse_count_[static_cast<std::size_t>(v)]);
       }
-      row += lambda * pull;
-      b.row(v) = row;
+      row += lambda_ * pull;
+      b_.row(v) = row;
     });
-    X = solver.solve(b);
+    X_ = solver_.solve(b_);
+    derive(iteration);
+    ++iteration_;
+    return true;
+  }
+
+  // The objective where the run stands: the ARAP energy plus the pulls, per vertex, a vertex without
+  // an image costing as much as one at the reach. After a step, X, R and the images belong together
+  // as they do at the end. Summed in vertex order (deterministic).
+  double objective() const {
+    const Points& P = prep_.P;
+    const Points& Q = prep_.Q;
+    double energy = 0;
+    for (int v = 0; v < n_; ++v) {
+      for (int k = nb_.offsets[static_cast<std::size_t>(v)]; k < nb_.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int u = nb_.neighbors[static_cast<std::size_t>(k)];
+        energy += nb_.weights[static_cast<std::size_t>(k)] *
+                  ((X_.row(v) - X_.row(u)).transpose() - R_[static_cast<std::size_t>(v)] * (P.row(v) - P.row(u)).transpose()).squaredNorm();
+      }
+      const int t = image_[static_cast<std::size_t>(v)];
+      energy += lambda_ * (t >= 0 ? (X_.row(v) - Q.row(t)).squaredNorm() : max_distance_ * max_distance_);
+    }
+    return energy / n_;
+  }
+
+  // The run's result where it stands (at the end, or where it was stopped).
+  NonrigidIcpResult result() const {
+    NonrigidIcpResult result;
+    result.map = map_;
+    if (failed_ || iteration_ == 0) {
+      result.deformed = source_.V;  // as it is: the factorisation failed
+      return result;
+    }
+    result.energy = objective();
+    result.iterations = iteration_;
+    result.pulled = static_cast<int>(std::count_if(image_.begin(), image_.end(), [](int t) { return t >= 0; }));
+    // The map: each matched vertex's nearest target vertex to its deformed place. The last iteration's
+    // correspondence step searched it already, at these very places (X does not move after it).
+    for (int v = 0; v < n_; ++v)
+      if (map_[static_cast<std::size_t>(v)] >= 0) result.map[static_cast<std::size_t>(v)] = last_nearest_[static_cast<std::size_t>(v)];
+    for (int v = 0; v < n_; ++v) result.moved += result.map[static_cast<std::size_t>(v)] != map_[static_cast<std::size_t>(v)];
+    result.deformed = X_;
+    return result;
+  }
+
+ private:
+  bool fail() {
+    failed_ = true;
+    return false;
+  }
+  // What the places imply: each vertex's rotation, its image and the target's side.
+  void derive(int iteration) {
+    const Points& Q = prep_.Q;
     // Local step: each vertex's rotation, from its edges before and after.
-    for_each_vertex(n, [&](int v) {
-      R[static_cast<std::size_t>(v)] = rotation_towards(edge_covariance(v).transpose(), R[static_cast<std::size_t>(v)]);
+    for_each_vertex(n_, [&](int v) {
+      R_[static_cast<std::size_t>(v)] = rotation_towards(edge_covariance(v).transpose(), R_[static_cast<std::size_t>(v)]);
     });
     // Correspondences: the nearest target vertex that faces the same way, within reach.
-    const Points normals = vertex_normals(source, prep.source_faces, X);
-    for_each_vertex(n, [&](int v) {
-      const int m = map[static_cast<std::size_t>(v)];
+    const Points normals = vertex_normals(source_, prep_.source_faces, X_);
+    for_each_vertex(n_, [&](int v) {
+      const int m = map_[static_cast<std::size_t>(v)];
       auto acceptable = [&](Eigen::Index t, double squared) {
-        return normals.row(v).dot(prep.target_normals.row(t)) >= options.normal_min && std::sqrt(squared) <= max_distance &&
-               (map_reach <= 0 || m < 0 || (Q.row(t) - Q.row(m)).norm() <= map_reach);
+        return normals.row(v).dot(prep_.target_normals.row(t)) >= options_.normal_min && std::sqrt(squared) <= max_distance_ &&
+               (map_reach_ <= 0 || m < 0 || (Q.row(t) - Q.row(m)).norm() <= map_reach_);
       };
       // The first acceptable of the 8 nearest; the nearest alone settles most vertices.
-      const double query[3] = {X(v, 0), X(v, 1), X(v, 2)};
+      const double query[3] = {X_(v, 0), X_(v, 1), X_(v, 2)};
       Eigen::Index nearest = 0;
       double squared = 0;
       int t = nearest_one(v, query, nearest, squared) && acceptable(nearest, squared)
                   ? static_cast<int>(nearest)
-                  : first_acceptable_of_nearest(tree, query, acceptable);
-      if (t < 0 && options.fallback_to_map) t = m;
-      image[static_cast<std::size_t>(v)] = t;
+                  : first_acceptable_of_nearest(*prep_.tree, query, acceptable);
+      if (t < 0 && options_.fallback_to_map) t = m;
+      image_[static_cast<std::size_t>(v)] = t;
     });
     // The target's side: each target vertex's nearest deformed source vertex that faces the same way,
     // within reach; gathered in target order (deterministic). Its pulls act in the next global step,
     // so the last iteration has no use for them.
-    if (two_sided && iteration + 1 < options.iterations) {
-      const TargetTree placed(3, std::cref(X), 16);
-      for_each_vertex(target_n, [&](int w) {
+    if (two_sided_ && iteration + 1 < options_.iterations) {
+      const TargetTree placed(3, std::cref(X_), 16);
+      for_each_vertex(target_n_, [&](int w) {
         const double query[3] = {Q(w, 0), Q(w, 1), Q(w, 2)};
         auto acceptable = [&](Eigen::Index s, double squared_distance) {
-          return std::sqrt(squared_distance) <= reverse_reach && normals.row(s).dot(prep.target_normals.row(w)) >= options.normal_min;
+          return std::sqrt(squared_distance) <= reverse_reach_ && normals.row(s).dot(prep_.target_normals.row(w)) >= options_.normal_min;
         };
         // The nearest alone first, as above; the 8 nearest only when it does not do.
         Eigen::Index nearest = 0;
         double squared = 0;
-        chosen[static_cast<std::size_t>(w)] = placed.index->knnSearch(query, 1, &nearest, &squared) == 1 && acceptable(nearest, squared)
-                                                 ? static_cast<int>(nearest)
-                                                 : first_acceptable_of_nearest(placed, query, acceptable);
+        chosen_[static_cast<std::size_t>(w)] = placed.index->knnSearch(query, 1, &nearest, &squared) == 1 && acceptable(nearest, squared)
+                                                  ? static_cast<int>(nearest)
+                                                  : first_acceptable_of_nearest(placed, query, acceptable);
       });
-      reverse_sum.setZero();
-      std::fill(reverse_count.begin(), reverse_count.end(), 0);
-      for (int w = 0; w < target_n; ++w)
-        if (const int s = chosen[static_cast<std::size_t>(w)]; s >= 0) {
-          reverse_sum.row(s) += Q.row(w);
-          ++reverse_count[static_cast<std::size_t>(s)];
+      reverse_sum_.setZero();
+      std::fill(reverse_count_.begin(), reverse_count_.end(), 0);
+      for (int w = 0; w < target_n_; ++w)
+        if (const int s = chosen_[static_cast<std::size_t>(w)]; s >= 0) {
+          reverse_sum_.row(s) += Q.row(w);
+          ++reverse_count_[static_cast<std::size_t>(s)];
         }
     }
   }
-  // The objective at the end: the ARAP energy plus the pulls, a vertex without an image costing as
-  // much as one at the reach.
-  {
-    double energy = 0;
-    for (int v = 0; v < n; ++v) {
-      for (int k = nb.offsets[static_cast<std::size_t>(v)]; k < nb.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
-        const int u = nb.neighbors[static_cast<std::size_t>(k)];
-        energy += nb.weights[static_cast<std::size_t>(k)] *
-                  ((X.row(v) - X.row(u)).transpose() - R[static_cast<std::size_t>(v)] * (P.row(v) - P.row(u)).transpose()).squaredNorm();
-      }
-      const int t = image[static_cast<std::size_t>(v)];
-      energy += lambda * (t >= 0 ? (X.row(v) - Q.row(t)).squaredNorm() : max_distance * max_distance);
+  // The global step's matrix, L + lambda I, is the same in every iteration of a level: factored once
+  // a level. A vertex without an image is pulled to where it is (no pull at all).
+  bool factor(double weight) {
+    lambda_ = weight * base_mean_degree_;
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int v = 0; v < n_; ++v) {
+      entries.emplace_back(v, v, nb_.degree[v] + lambda_);
+      for (int k = nb_.offsets[static_cast<std::size_t>(v)]; k < nb_.offsets[static_cast<std::size_t>(v) + 1]; ++k)
+        entries.emplace_back(v, nb_.neighbors[static_cast<std::size_t>(k)], -nb_.weights[static_cast<std::size_t>(k)]);
     }
-    result.energy = energy / n;
+    Eigen::SparseMatrix<double> A(n_, n_);
+    A.setFromTriplets(entries.begin(), entries.end());
+    solver_.compute(A);
+    return solver_.info() == Eigen::Success;  // always, for lambda > 0: A is diagonally dominant
   }
-  result.iterations = options.iterations;
-  result.pulled = static_cast<int>(std::count_if(image.begin(), image.end(), [](int t) { return t >= 0; }));
-  // The map: each matched vertex's nearest target vertex to its deformed place. The last iteration's
-  // correspondence step searched it already, at these very places (X does not move after it).
-  for (int v = 0; v < n; ++v)
-    if (map[static_cast<std::size_t>(v)] >= 0) result.map[static_cast<std::size_t>(v)] = last_nearest[static_cast<std::size_t>(v)];
-  for (int v = 0; v < n; ++v) result.moved += result.map[static_cast<std::size_t>(v)] != map[static_cast<std::size_t>(v)];
-  result.deformed = X;
-  return result;
-}
+  // The ARAP local step's matrix at v: its weighted edges before (rows) against after (columns).
+  Eigen::Matrix3d edge_covariance(int v) const {
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (int k = nb_.offsets[static_cast<std::size_t>(v)]; k < nb_.offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int u = nb_.neighbors[static_cast<std::size_t>(k)];
+      covariance += nb_.weights[static_cast<std::size_t>(k)] * (prep_.P.row(v) - prep_.P.row(u)).transpose() * (X_.row(v) - X_.row(u));
+    }
+    return covariance;
+  }
+  // The nearest target vertex to v's place, as the k-d tree gives it, bounded by the distance to the
+  // previous iteration's nearest: the places move little from one iteration to the next, so the bound
+  // prunes most of the tree. The same vertex as an unbounded search (ties too: the traversal order is
+  // the query's, and every node that can hold a point at the nearest distance is still visited).
+  bool nearest_one(int v, const double* query, Eigen::Index& index, double& squared) {
+    const TargetTree& tree = *prep_.tree;
+    nanoflann::KNNResultSet<double, Eigen::Index> found(1);
+    found.init(&index, &squared);
+    const int last = last_nearest_[static_cast<std::size_t>(v)];
+    if (last >= 0) {
+      double bound = 0;
+      for (int c = 0; c < 3; ++c) bound += (query[c] - prep_.Q(last, c)) * (query[c] - prep_.Q(last, c));
+      squared = bound * (1 + 1e-9) + std::numeric_limits<double>::min();  // the previous nearest is inside
+    }
+    tree.index->findNeighbors(found, query, nanoflann::SearchParams());
+    if (found.size() == 0 && (last < 0 || tree.index->knnSearch(query, 1, &index, &squared) == 0)) return false;
+    last_nearest_[static_cast<std::size_t>(v)] = static_cast<int>(index);
+    return true;
+  }
+
+  const Prepared& prep_;
+  const Mesh& source_;
+  const std::vector<int>& map_;
+  const NonrigidIcpOptions& options_;
+  const int n_;
+  Points X_;
+  std::vector<Eigen::Matrix3d> R_;
+  Neighbourhoods nb_;  // the robust weights change it
+  const std::vector<double> base_weights_;
+  double lambda_ = 0;
+  const double base_mean_degree_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
+  int levels_ = 1;
+  double first_weight_ = 0, max_distance_ = 0, map_reach_ = 0, reverse_reach_ = 0;
+  std::vector<int> image_;
+  std::vector<int> last_nearest_;
+  // The two-sided term (options.reverse_weight > 0): per source vertex, the sum and count of the target
+  // vertices whose nearest deformed source vertex it was in the last correspondence step.
+  const bool two_sided_;
+  const int target_n_;
+  Points reverse_sum_;
+  std::vector<int> reverse_count_;
+  std::vector<int> chosen_;
+  Points b_;
+  int iteration_ = 0;
+  bool failed_ = false;
+};
 
 }  // namespace
 
 NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
-                               const NonrigidIcpOptions& options) {
+                               const NonrigidIcpOptions& options, const std::vector<double>& bar) {
   if (static_cast<int>(map.size()) != source.num_vertices())
     throw InvalidInputError(fmt::format("non-rigid refinement: the map has {} entries for {} source vertices", map.size(),
                                         source.num_vertices()));
@@ -401,18 +452,79 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
     unchanged.deformed = source.V;
     return unchanged;
   }
-  if (options.start != NonrigidStart::Both) return deform(*prep, source, map, options, options.start == NonrigidStart::Map);
-  NonrigidIcpResult rigid, at_map;
-  tbb::parallel_invoke([&] { rigid = deform(*prep, source, map, options, false); },
-                       [&] { at_map = deform(*prep, source, map, options, true); });
-  // The same objective from two starts: the lower end wins (ties: the rigid start).
-  if (at_map.iterations > 0 && at_map.energy < rigid.energy) {
-    at_map.started_at_map = true;
-    at_map.other_energy = rigid.energy;
-    return at_map;
+  // The starts, in lockstep: one iteration of each live run (the two in parallel), and at every
+  // checkpoint each live run's objective, which the bar (if any) may stop.
+  std::vector<std::unique_ptr<Deformation>> runs;
+  std::vector<bool> at_map;
+  if (options.start != NonrigidStart::Map) {
+    runs.push_back(std::make_unique<Deformation>(*prep, source, map, options, false));
+    at_map.push_back(false);
   }
-  rigid.other_energy = at_map.energy;
-  return rigid;
+  if (options.start != NonrigidStart::Rigid) {
+    runs.push_back(std::make_unique<Deformation>(*prep, source, map, options, true));
+    at_map.push_back(true);
+  }
+  const std::size_t count = runs.size();
+  std::vector<bool> live(count, true), stopped(count, false);
+  std::vector<std::vector<double>> traces(count);
+  std::vector<double> trace;  // the lowest objective among the live runs, per checkpoint
+  const int every = std::max(1, options.checkpoint_every);
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    if (count == 2 && live[0] && live[1]) {
+      tbb::parallel_invoke([&] { runs[0]->step(); }, [&] { runs[1]->step(); });
+    } else {
+      for (std::size_t k = 0; k < count; ++k)
+        if (live[k]) runs[k]->step();
+    }
+    for (std::size_t k = 0; k < count; ++k)
+      if (runs[k]->failed()) live[k] = false;
+    if (std::none_of(live.begin(), live.end(), [](bool l) { return l; })) break;
+    if ((iteration + 1) % every != 0) continue;
+    const std::size_t checkpoint = trace.size();
+    double lowest = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < count; ++k)
+      if (live[k]) {
+        traces[k].push_back(runs[k]->objective());
+        lowest = std::min(lowest, traces[k].back());
+      }
+    trace.push_back(lowest);
+    // The early stop (NonrigidIcpOptions::stop_margin): a run that lies that far above the bar at the
+    // same iteration stops where it is.
+    if (options.stop_margin > 0 && checkpoint < bar.size() && iteration + 1 >= options.stop_from && iteration + 1 < options.iterations) {
+      for (std::size_t k = 0; k < count; ++k)
+        if (live[k] && traces[k].back() > bar[checkpoint] * (1 + options.stop_margin)) {
+          live[k] = false;
+          stopped[k] = true;
+        }
+    }
+    if (std::none_of(live.begin(), live.end(), [](bool l) { return l; })) break;
+  }
+  // The same objective from each start: the lowest end among the runs that went the whole way wins
+  // (ties: the rigid start). Where the bar stopped every run, the candidate cannot win: the run that
+  // stood lowest is returned, marked stopped.
+  std::size_t winner = count;
+  for (std::size_t k = 0; k < count; ++k)
+    if (live[k] && (winner == count || runs[k]->objective() < runs[winner]->objective())) winner = k;
+  const bool all_stopped = winner == count && std::any_of(stopped.begin(), stopped.end(), [](bool s) { return s; });
+  if (all_stopped)
+    for (std::size_t k = 0; k < count; ++k)
+      if (stopped[k] && (winner == count || traces[k].back() < traces[winner].back())) winner = k;
+  if (winner == count) {  // every factorisation failed
+    NonrigidIcpResult unchanged;
+    unchanged.map = map;
+    unchanged.deformed = source.V;
+    return unchanged;
+  }
+  NonrigidIcpResult result = runs[winner]->result();
+  result.started_at_map = at_map[winner] && count == 2;
+  result.stopped = all_stopped;
+  result.trace = std::move(trace);
+  for (std::size_t k = 0; k < count; ++k)
+    if (k != winner && !runs[k]->failed()) {
+      result.other_energy = runs[k]->objective();
+      result.other_iterations = runs[k]->iterations_done();
+    }
+  return result;
 }
 
 }  // namespace reodesic

@@ -112,11 +112,11 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   ASSERT_LT(kNonrigid, row.size());
   EXPECT_GT(std::stod(row[kNonrigid]), 0.0);
   ASSERT_LT(column("t_handles"), row.size());
-  // The last word of stage 6 (MatchOptions::rival_gap): its time, and "won", "lost" or empty.
+  // The last word of stage 6 (MatchOptions::rival_gap): its time, and "won", "lost", "stopped" or empty.
   ASSERT_LT(column("t_rival"), row.size());
   ASSERT_LT(column("rival"), row.size());
   const std::string rival = row[column("rival")];
-  EXPECT_TRUE(rival.empty() || rival == "won" || rival == "lost") << rival;
+  EXPECT_TRUE(rival.empty() || rival == "won" || rival == "lost" || rival == "stopped") << rival;
   EXPECT_EQ(rival.empty(), std::stod(row[column("t_rival")]) == 0.0);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

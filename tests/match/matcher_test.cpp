@@ -1202,6 +1202,39 @@ TEST(Matcher, RealTunnelledScapePairStageSixHasTheLastWord) {
   EXPECT_EQ(report.at("rival").at("won"), true);
 }
 
+// FAUST tr_reg_003 -> tr_reg_014: the selection's runner-up is finished too and loses, its stage 6
+// lying a third above the winner's at iteration 40 (NOTES.md section 69). It stops there
+// (NonrigidIcpOptions::stop_margin), and the map is the one the rival's whole run gives, byte for byte.
+TEST(Matcher, RealFaustPairsRivalStopsOnceItCannotWin) {
+  const auto p = real_pair("faust", "tr_reg_003", "tr_reg_014", ".ply");
+  if (!p) GTEST_SKIP() << "no ../shared/data/faust";
+  const MatchOptions defaults;
+  const MatchResult r = match(p->source, p->target, defaults);
+  ASSERT_FALSE(r.rival_what.empty());
+  EXPECT_TRUE(r.rival_stopped);
+  EXPECT_FALSE(r.rival_won);
+  EXPECT_EQ(r.rival_iterations, defaults.nonrigid.stop_from);
+  // Where it stopped, it lay more than the margin above the winner's trace.
+  const std::size_t at = static_cast<std::size_t>(r.rival_iterations / defaults.nonrigid.checkpoint_every) - 1;
+  ASSERT_LT(at, r.nonrigid_trace.size());
+  EXPECT_GT(r.rival_energy, (1 + defaults.nonrigid.stop_margin) * r.nonrigid_trace[at]);
+  EXPECT_EQ(r.nonrigid_iterations, defaults.nonrigid.iterations);
+  EXPECT_DOUBLE_EQ(r.nonrigid_trace.back(), r.nonrigid_energy);
+  const auto report = match_report(r, {});
+  EXPECT_EQ(report.at("rival").at("stopped_early"), true);
+  EXPECT_EQ(report.at("rival").at("nonrigid_iterations"), defaults.nonrigid.stop_from);
+
+  MatchOptions whole = defaults;
+  whole.nonrigid.stop_margin = 0;
+  const MatchResult w = match(p->source, p->target, whole);
+  EXPECT_FALSE(w.rival_stopped);
+  EXPECT_FALSE(w.rival_won);
+  EXPECT_EQ(w.rival_iterations, whole.nonrigid.iterations);
+  EXPECT_GT(w.rival_energy, w.nonrigid_energy);
+  EXPECT_EQ(r.map, w.map);
+  EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 3.0);
+}
+
 // Stage 0 on SCAPE mesh005 with three tunnels (seed 1) against mesh006: every handle of the noisy
 // shape is cut round its tube, the tubes go, and the pair is matched as a clean one (the Euler
 // characteristics agree again): D_grd 1.80 against 2.09 on the clean pair. Uncut, the brute force has

@@ -158,6 +158,51 @@ TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   EXPECT_TRUE(one.deformed.allFinite());
 }
 
+// The trace: one entry per checkpoint, the lower start's objective there, the last one the end's.
+// Against a bar (another candidate's trace) the call goes the whole way and gives the same result as
+// without one while it stays within the margin; a bar far below stops both starts at stop_from, and
+// the call says it was stopped (it cannot win).
+TEST(NonrigidIcp, TheTraceEndsAtTheObjectiveAndABarFarBelowStopsTheRun) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  std::vector<int> truth(static_cast<std::size_t>(source.num_vertices()));
+  for (std::size_t v = 0; v < truth.size(); ++v) truth[v] = static_cast<int>(v);
+  const std::vector<int> start = jittered(target, truth, 0.5, 5);
+  const NonrigidIcpOptions options{.iterations = 60, .checkpoint_every = 10, .stop_from = 20, .stop_margin = 0.2};
+  const NonrigidIcpResult free = nonrigid_icp(source, target, start, options);
+  ASSERT_EQ(free.trace.size(), 6u);
+  EXPECT_DOUBLE_EQ(free.trace.back(), free.energy);
+  EXPECT_LE(free.energy, free.other_energy);
+  EXPECT_EQ(free.iterations, 60);
+  EXPECT_EQ(free.other_iterations, 60);
+  EXPECT_FALSE(free.stopped);
+  for (const double e : free.trace) EXPECT_GT(e, 0.0);
+
+  // Its own trace as the bar: never above it by 20 %, so the same run to the end.
+  const NonrigidIcpResult level = nonrigid_icp(source, target, start, options, free.trace);
+  EXPECT_FALSE(level.stopped);
+  EXPECT_EQ(level.map, free.map);
+  EXPECT_EQ(level.energy, free.energy);
+  EXPECT_EQ(level.iterations, 60);
+
+  // A bar at half the trace: both starts lie twice as high at iteration 20 and stop there.
+  std::vector<double> low = free.trace;
+  for (double& e : low) e *= 0.5;
+  const NonrigidIcpResult stopped = nonrigid_icp(source, target, start, options, low);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_EQ(stopped.iterations, 20);
+  EXPECT_EQ(stopped.other_iterations, 20);
+  EXPECT_GT(stopped.energy, low[1] * 1.2);
+  ASSERT_EQ(stopped.trace.size(), 2u);
+  EXPECT_DOUBLE_EQ(stopped.trace.back(), stopped.energy);
+  for (std::size_t v = 0; v < start.size(); ++v) ASSERT_LT(stopped.map[v], target.num_vertices());
+
+  // No margin: the bar is ignored.
+  NonrigidIcpOptions never = options;
+  never.stop_margin = 0;
+  EXPECT_EQ(nonrigid_icp(source, target, start, never, low).map, free.map);
+}
+
 TEST(NonrigidIcp, WithoutThreeMatchesOrWhenOffNothingChanges) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});

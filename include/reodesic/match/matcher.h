@@ -313,6 +313,8 @@ struct MatchOptions {
   // 008->009 with tunnels) and one pair of two wrong maps. Within 1 edge it changes SCAPE with tunnels
   // (three draws) 3.35 -> 2.72 and TOSCA-remeshed 2.00 -> 1.65, and no pair for the worse (NOTES.md
   // section 68). Not where stage 6 has robust weights (under noise; see nonrigid_robust_strain_under_noise).
+  // The rival's stage 6 runs against the winner's and stops once it clearly cannot win
+  // (nonrigid.stop_margin).
   double rival_gap = 1.0;
   // ... unless the runner-up only swaps symmetric extremities of the winner (symmetric_pairs on the
   // source, each swapped image within this many target sampling radii of its partner's, every other
@@ -413,11 +415,17 @@ struct MatchResult {
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
   std::string nonrigid_start;           // stage 6: the winning start ("rigid", "map"; empty if it did not run)
   double nonrigid_energy = 0, nonrigid_other_energy = 0;  // stage 6: the objective at the end of the winning start and of the other (0 with one start)
+  int nonrigid_iterations = 0, nonrigid_other_iterations = 0;  // stage 6: each start's iterations (fewer where it was stopped early)
+  std::vector<double> nonrigid_trace;   // stage 6: the lowest objective at each checkpoint (NonrigidIcpResult::trace)
+  bool nonrigid_stopped = false;        // stage 6: stopped early against the other candidate's trace (a rival that lost)
   // The selection's runner-up where it was finished too (MatchOptions::rival_gap; `rival_what` empty
   // otherwise): how much higher its class key was, both stage-6 objectives, and whether it won.
   std::string rival_what;
+  // The rival's energy is where its stage 6 ended: at a checkpoint, where it stopped early
+  // (NonrigidIcpOptions::stop_margin), or at the end.
   double rival_key_gap = 0, rival_energy = 0, leader_energy = 0;
-  bool rival_won = false;
+  int rival_iterations = 0;
+  bool rival_won = false, rival_stopped = false;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin

@@ -69,6 +69,20 @@ struct NonrigidIcpOptions {
   // shortcut 1.84 -> 1.82, SCAPE with tunnels (three draws) 11.38 -> 11.28; SHREC'19 2.66 -> 2.68,
   // FAUST and TOSCA level (NOTES.md section 62).
   double reverse_reach_edges = 8.0;
+  // The early stop against a bar (a competing candidate's stage 6, NonrigidIcpResult::trace, passed
+  // to nonrigid_icp): every checkpoint_every iterations each run's objective is taken, and from
+  // iteration stop_from on a run whose objective lies more than stop_margin (a share) above the bar's
+  // at the same iteration stops there: it is not going to win. Never between one call's own two
+  // starts: the start at the map begins higher and often overtakes late (NOTES.md section 64). 0: never.
+  // The matcher's rivals (MatchOptions::rival_gap) on 17 pairs of nine sets, the rival's lower start
+  // against the winner's trace: the five that won lay at 0.61-1.06 of it at every checkpoint; of the
+  // twelve that lost, eight lay 1.21-3.6 times as high at iteration 40 (the TOSCA centaur, FAUST,
+  // FAUST-remeshed, two of TOSCA-remeshed, three tunnel pairs) and four within 0.96-1.14 (the TOSCA
+  // cat, TOSCA-remeshed's cat0 -> cat1, lion-cat, TOPKIDS kid10; NOTES.md section 69). So 20 % from
+  // iteration 40: the clear losers stop a quarter of the way, and no winner.
+  int checkpoint_every = 10;
+  int stop_from = 40;
+  double stop_margin = 0.2;
 };
 
 struct NonrigidIcpResult {
@@ -80,12 +94,19 @@ struct NonrigidIcpResult {
   double other_energy = 0;      // the other start's end (NonrigidStart::Both; 0 otherwise)
   int pulled = 0;             // source vertices with an image in the last iteration
   int moved = 0;              // matched vertices whose image changed
+  int other_iterations = 0;   // the other start's iterations (fewer where it was stopped early)
+  // The lowest objective among the live runs at each checkpoint (iterations checkpoint_every,
+  // 2 checkpoint_every, ...): the bar for a competing candidate.
+  std::vector<double> trace;
+  bool stopped = false;       // the bar stopped every run: this candidate's stage 6 cannot win
 };
 
 // `map`: per source vertex, its target vertex or -1 (#V_source entries; else InvalidInputError). Both meshes in one frame of
 // units (the matcher passes its unit-area copies); the source's faces must be wound consistently
-// (normals). Deterministic for any thread count.
+// (normals). `bar`: another candidate's trace (NonrigidIcpResult::trace, from the same options), which
+// this one's runs must stay near to go on (options.stop_margin); empty: none. Deterministic for any
+// thread count.
 NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
-                               const NonrigidIcpOptions& options);
+                               const NonrigidIcpOptions& options, const std::vector<double>& bar = {});
 
 }  // namespace reodesic
