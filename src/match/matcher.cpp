@@ -830,8 +830,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       // dense map, which allocates its own tables.
       rows.release();
       std::vector<int> keep;
-      for (const VertexMatch& m : fin_run.anchors) keep.push_back(m.target);
-      for (const VertexMatch& m : fin_run.triplet) keep.push_back(m.target);
+      rows_of(keep, fin_run, nullptr);
       for (const VertexMatch& m : out.fine.map) keep.push_back(m.target);
       T->retain_rows(keep);
       DenseOptions dense = o.dense;
@@ -853,7 +852,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     out.sparse = results[winner.job];
     out.winner_candidate = jobs[winner.job].candidate;
     out.winner_rankings = winner.rankings;
-      out.anchors = std::move(fin_run.anchors);
+    out.anchors = std::move(fin_run.anchors);
     out.dense_triplet = std::move(fin_run.triplet);
     out.dense = std::move(fin_run.dense);
     out.orientation = fin_run.orientation;

@@ -286,15 +286,15 @@ class Deformation {
     return energy / n_;
   }
 
-  // The run's result where it stands (at the end, or where it was stopped).
-  NonrigidIcpResult result() const {
+  // The run's result where it stands (at the end, or where it was stopped), with its objective there.
+  NonrigidIcpResult result(double energy) const {
     NonrigidIcpResult result;
     result.map = map_;
     if (failed_ || iteration_ == 0) {
       result.deformed = source_.V;  // as it is: the factorisation failed
       return result;
     }
-    result.energy = objective();
+    result.energy = energy;
     result.iterations = iteration_;
     result.pulled = static_cast<int>(std::count_if(image_.begin(), image_.end(), [](int t) { return t >= 0; }));
     // The map: each matched vertex's nearest target vertex to its deformed place. The last iteration's
@@ -502,26 +502,32 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
   // The same objective from each start: the lowest end among the runs that went the whole way wins
   // (ties: the rigid start). Where the bar stopped every run, the candidate cannot win: the run that
   // stood lowest is returned, marked stopped.
-  std::size_t winner = count;
+  // Each run's objective where it ended (a stopped run's is its last checkpoint's), taken once.
+  std::vector<double> end(count, std::numeric_limits<double>::infinity());
   for (std::size_t k = 0; k < count; ++k)
-    if (live[k] && (winner == count || runs[k]->objective() < runs[winner]->objective())) winner = k;
-  const bool all_stopped = winner == count && std::any_of(stopped.begin(), stopped.end(), [](bool s) { return s; });
-  if (all_stopped)
+    if (!runs[k]->failed()) end[k] = runs[k]->objective();
+  auto lowest_of = [&](const std::vector<bool>& among) {
+    std::size_t best = count;
     for (std::size_t k = 0; k < count; ++k)
-      if (stopped[k] && (winner == count || traces[k].back() < traces[winner].back())) winner = k;
+      if (among[k] && (best == count || end[k] < end[best])) best = k;
+    return best;
+  };
+  std::size_t winner = lowest_of(live);
+  const bool all_stopped = winner == count && std::any_of(stopped.begin(), stopped.end(), [](bool s) { return s; });
+  if (all_stopped) winner = lowest_of(stopped);
   if (winner == count) {  // every factorisation failed
     NonrigidIcpResult unchanged;
     unchanged.map = map;
     unchanged.deformed = source.V;
     return unchanged;
   }
-  NonrigidIcpResult result = runs[winner]->result();
+  NonrigidIcpResult result = runs[winner]->result(end[winner]);
   result.started_at_map = at_map[winner] && count == 2;
   result.stopped = all_stopped;
   result.trace = std::move(trace);
   for (std::size_t k = 0; k < count; ++k)
     if (k != winner && !runs[k]->failed()) {
-      result.other_energy = runs[k]->objective();
+      result.other_energy = end[k];
       result.other_iterations = runs[k]->iterations_done();
     }
   return result;
