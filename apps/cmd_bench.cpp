@@ -140,7 +140,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
   std::vector<double> thresholds;
   std::ostringstream csv;
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
-         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_selection,t_fine,t_dense,t_nonrigid,t_handles,t_rival,rival,orientation,"
+         "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_selection,t_fine,t_dense,t_nonrigid,t_handles,t_rival,rival,leader_unmatched_share,rival_unmatched_share,orientation,"
          "truth_seeded,truth_polished,map_seeded,map_polished,d_grd_mirrored,flipped\n";
   int failed = 0, far_off = 0, far_off_data = 0;
   for (const Pair& p : pairs) {
@@ -209,10 +209,17 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
       curves.push_back(e.fractions);
       thresholds = e.thresholds;
       const StageTimes& t = r.times;
-      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.3f},{},{}\n",
+      // Both candidates' unmatched shares before stage 6, where a rival was finished.
+      const double nv = static_cast<double>(source.num_vertices());
+      const std::string rival_shares =
+          r.rival_what.empty()      ? ","
+          : r.rival_unmatched < 0 ? fmt::format("{:.5f},", r.leader_unmatched / nv)
+                                  : fmt::format("{:.5f},{:.5f}", r.leader_unmatched / nv, r.rival_unmatched / nv);
+      csv << fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{:.3f},{},{}\n",
                          name, source.num_vertices(), target.num_vertices(), e.d_grd, e.unmatched_share, ds, dr,
                          r.sparse.map.size(), secs, t.laplacian, t.eigen, t.sampling, t.brute, t.sparse, t.refine, t.selection, t.fine, t.dense,
-                         t.nonrigid, t.handles, t.rival, r.rival_what.empty() ? "" : r.rival_won ? "won" : r.rival_stopped ? "stopped" : "lost", r.orientation,
+                         t.nonrigid, t.handles, t.rival, r.rival_what.empty() ? "" : r.rival_won ? "won" : r.rival_skipped ? "skipped" : r.rival_stopped ? "stopped" : "lost",
+                         rival_shares, r.orientation,
                          iso_csv, mirror_csv);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.

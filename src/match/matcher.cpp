@@ -733,8 +733,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // Stages 5b-6 for one candidate of the selection, into `out` (the selection's fields already set).
   // `bar`: the other candidate's stage-6 trace where this one is a rival (its stage 6 stops early once
   // it cannot win), else empty.
+  // `judged`: false for a rival whose dense map leaves more than MatchOptions::rival_max_unmatched
+  // unmatched: its stage 6 is not run, and it cannot win.
   auto finish = [&](MatchResult& out, DenseRun fin_run, PolishResult fin_polished, bool fin_have_polished,
-                    std::size_t fin_chosen, const std::vector<double>& bar) {
+                    std::size_t fin_chosen, const std::vector<double>& bar, bool* judged = nullptr) {
     {  // its rows on T, if it lost them while another candidate led (or another was finished first)
       std::vector<int> need;
       rows_of(need, fin_run, fin_have_polished ? &fin_polished : nullptr);
@@ -863,6 +865,10 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     out.times.dense = since(t0) - out.times.fine;
     say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", out.anchors.size(),
                     out.dense.mean_candidates, out.dense.unmatched, out.times.dense));
+    if (judged) {
+      *judged = out.dense.unmatched <= o.rival_max_unmatched * S->num_vertices();
+      if (!*judged) return;
+    }
     // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as
     // possible from the dense map; each matched vertex takes the target vertex nearest its deformed place.
     if (o.nonrigid.enabled) {
@@ -890,43 +896,65 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen, {});
   } else {
     // Stage 6 as the selection's last word (MatchOptions::rival_gap): the runner-up class is finished
-    // too, and the lower final objective of stage 6 wins.
+    // too, and the lower final objective of stage 6 wins, where both dense maps are sound starts for it
+    // (MatchOptions::rival_max_unmatched).
     MatchResult alt = r;
     const auto t_leader = Clock::now();
     finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen, {});
     const double leader_seconds = since(t_leader);
-    const auto t_rival = Clock::now();
-    say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) finished too", rival->what, rival->gap));
-    alt.extremity_rigidity = rival->rigidity;
-    finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist, r.nonrigid_trace);
-    const double rival_seconds = since(t_rival);
-    const bool rival_wins =
-        !alt.nonrigid_stopped && alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 && alt.nonrigid_energy < r.nonrigid_energy;
-    if (alt.nonrigid_stopped) {
-      const std::size_t at = static_cast<std::size_t>(alt.nonrigid_iterations / std::max(1, o.nonrigid.checkpoint_every)) - 1;
-      say(fmt::format("stage 6 decides: the rival stopped at iteration {}, objective {:.4g} against the selection's winner's {:.4g} "
-                      "there: the winner stays",
-                      alt.nonrigid_iterations, alt.nonrigid_energy, at < r.nonrigid_trace.size() ? r.nonrigid_trace[at] : r.nonrigid_energy));
-    } else {
-      say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
-                      r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
-    }
-    const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
-    // The time of the one that lost is the rival's time; the stage times are the winner's.
-    const double loser_seconds = rival_wins ? leader_seconds : rival_seconds;
-    if (rival_wins) {
-      for (SelectionCandidate& sc : alt.selection) sc.wins = false;
-      alt.selection[rival->selection_index].wins = true;
-      r = std::move(alt);
-    }
+    const double most_unmatched = o.rival_max_unmatched * S->num_vertices();
+    const int leader_unmatched = r.dense.unmatched;
     r.rival_what = rival->what;
     r.rival_key_gap = rival->gap;
-    r.rival_energy = rival_energy;
-    r.leader_energy = leader_energy;
-    r.rival_won = rival_wins;
-    r.rival_iterations = alt.nonrigid_iterations;
-    r.rival_stopped = alt.nonrigid_stopped;
-    r.times.rival = loser_seconds;
+    r.leader_energy = r.nonrigid_energy;
+    r.leader_unmatched = leader_unmatched;
+    if (leader_unmatched > most_unmatched) {
+      say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) not finished: the winner's dense map leaves "
+                      "{:.1f} % unmatched, more than stage 6 can judge from ({:.0f} %)",
+                      rival->what, rival->gap, 100.0 * leader_unmatched / S->num_vertices(), 100 * o.rival_max_unmatched));
+      r.rival_skipped = true;
+    } else {
+      const auto t_rival = Clock::now();
+      say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) finished too", rival->what, rival->gap));
+      alt.extremity_rigidity = rival->rigidity;
+      bool judged = true;
+      finish(alt, std::move(rival->run), std::move(rival->polished), true, rival->finalist, r.nonrigid_trace, &judged);
+      const double rival_seconds = since(t_rival);
+      const bool rival_wins = judged && !alt.nonrigid_stopped && alt.nonrigid_energy > 0 && r.nonrigid_energy > 0 &&
+                              alt.nonrigid_energy < r.nonrigid_energy;
+      if (!judged) {
+        say(fmt::format("stage 6 does not decide: the rival's dense map leaves {:.1f} % unmatched, more than it can judge from "
+                        "({:.0f} %): the winner stays",
+                        100.0 * alt.dense.unmatched / S->num_vertices(), 100 * o.rival_max_unmatched));
+      } else if (alt.nonrigid_stopped) {
+        const std::size_t at = static_cast<std::size_t>(alt.nonrigid_iterations / std::max(1, o.nonrigid.checkpoint_every)) - 1;
+        say(fmt::format("stage 6 decides: the rival stopped at iteration {}, objective {:.4g} against the selection's winner's {:.4g} "
+                        "there: the winner stays",
+                        alt.nonrigid_iterations, alt.nonrigid_energy, at < r.nonrigid_trace.size() ? r.nonrigid_trace[at] : r.nonrigid_energy));
+      } else {
+        say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
+                        r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
+      }
+      const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
+      // The time of the one that lost is the rival's time; the stage times are the winner's.
+      const double loser_seconds = rival_wins ? leader_seconds : rival_seconds;
+      if (rival_wins) {
+        for (SelectionCandidate& sc : alt.selection) sc.wins = false;
+        alt.selection[rival->selection_index].wins = true;
+        r = std::move(alt);
+        r.rival_what = rival->what;
+        r.rival_key_gap = rival->gap;
+        r.leader_unmatched = leader_unmatched;
+      }
+      r.rival_energy = rival_energy;
+      r.leader_energy = leader_energy;
+      r.rival_won = rival_wins;
+      r.rival_iterations = alt.nonrigid_iterations;
+      r.rival_stopped = alt.nonrigid_stopped;
+      r.rival_unmatched = rival_wins ? r.dense.unmatched : alt.dense.unmatched;
+      r.rival_skipped = !judged;
+      r.times.rival = loser_seconds;
+    }
   }
   r.sparse_candidates = std::move(results);
   r.times.total = since(start);
@@ -1127,6 +1155,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"class_orientation_weight", o.class_orientation_weight},
       {"rival_gap", o.rival_gap},
       {"rival_flip_radii", o.rival_flip_radii},
+      {"rival_max_unmatched", o.rival_max_unmatched},
       {"rival_stop_margin", o.nonrigid.stop_margin},
       {"rival_stop_from", o.nonrigid.stop_from},
       {"mirror_folds", o.mirror_folds},
@@ -1255,6 +1284,9 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                                                      {"leader_nonrigid_energy", r.leader_energy},
                                                      {"nonrigid_iterations", r.rival_iterations},
                                                      {"stopped_early", r.rival_stopped},
+                                                     {"unmatched", r.rival_unmatched},
+                                                     {"leader_unmatched", r.leader_unmatched},
+                                                     {"judged", !r.rival_skipped},
                                                      {"won", r.rival_won}};
   j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
                   {"loop_lengths_edges", r.handle_loops},

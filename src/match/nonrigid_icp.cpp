@@ -17,6 +17,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "reodesic/core/errors.h"
+#include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
 #include "reodesic/spectral/laplacian.h"
 
@@ -181,23 +182,58 @@ std::unique_ptr<Prepared> prepare(const Mesh& source, const Mesh& target, const 
   return prep;
 }
 
+// The images both starts take (NonrigidIcpOptions::fill_start): the map's, and for each unmatched
+// vertex its nearest matched vertex's along the source's edges (`from`: that vertex; -1 where the map
+// has it). Without the fill, or with nothing matched, the map itself.
+struct Start {
+  std::vector<int> images, from;
+};
+
+Start start_of(const Mesh& source, const std::vector<int>& map, bool fill) {
+  Start start{map, std::vector<int>(map.size(), -1)};
+  if (!fill || std::find(map.begin(), map.end(), -1) == map.end()) return start;
+  std::vector<int> matched, nearest;
+  for (int v = 0; v < source.num_vertices(); ++v)
+    if (map[static_cast<std::size_t>(v)] >= 0) matched.push_back(v);
+  if (matched.empty()) return start;
+  dijkstra_from_set(build_edge_graph(source), matched, &nearest);
+  for (std::size_t v = 0; v < map.size(); ++v)
+    if (map[v] < 0 && nearest[v] >= 0) {
+      start.from[v] = nearest[v];
+      start.images[v] = map[static_cast<std::size_t>(nearest[v])];
+    }
+  return start;
+}
+
 // One run of the deformation, from the rigid alignment or (at_map) from the map's images, one
 // iteration per step(), so that several runs can go in lockstep and be compared on the way
 // (NonrigidIcpOptions::stop_margin).
 class Deformation {
  public:
-  Deformation(const Prepared& prep, const Mesh& source, const std::vector<int>& map, const NonrigidIcpOptions& options,
-              bool at_map)
+  // `start`: the images the run starts from (the map with its unmatched vertices filled in, Start);
+  // `map` stays the one whose unmatched vertices the result keeps unmatched.
+  Deformation(const Prepared& prep, const Mesh& source, const std::vector<int>& map, const Start& start,
+              const NonrigidIcpOptions& options, bool at_map)
       : prep_(prep), source_(source), map_(map), options_(options), n_(source.num_vertices()), X_(prep.aligned),
         R_(static_cast<std::size_t>(n_), prep.R0), nb_(prep.nb), base_weights_(nb_.weights),
-        base_mean_degree_(nb_.degree.mean()), image_(map), last_nearest_(static_cast<std::size_t>(n_), -1),
+        base_mean_degree_(nb_.degree.mean()), image_(start.images), last_nearest_(static_cast<std::size_t>(n_), -1),
         two_sided_(options.reverse_weight > 0), target_n_(static_cast<int>(prep.Q.rows())),
         reverse_sum_(Points::Zero(two_sided_ ? n_ : 0, 3)), reverse_count_(two_sided_ ? static_cast<std::size_t>(n_) : 0, 0),
         chosen_(two_sided_ ? static_cast<std::size_t>(target_n_) : 0, -1), b_(n_, 3) {
-    // Started at the map: matched vertices at their images, every rotation fitted to that (SVD).
+    // Started at the map: matched vertices at their images, every rotation fitted to that (SVD). A
+    // filled-in vertex moves as the matched vertex it took its image from: its rigid place shifted as
+    // far as that one's (the unmatched part keeps its shape; at the copied image itself it would be
+    // crushed onto the part's rim).
     if (at_map) {
-      for (int v = 0; v < n_; ++v)
-        if (map[static_cast<std::size_t>(v)] >= 0) X_.row(v) = prep.Q.row(map[static_cast<std::size_t>(v)]);
+      for (int v = 0; v < n_; ++v) {
+        const std::size_t i = static_cast<std::size_t>(v);
+        if (map[i] >= 0) {
+          X_.row(v) = prep.Q.row(map[i]);
+        } else if (start.images[i] >= 0) {
+          const int from = start.from[i];
+          X_.row(v) = prep.aligned.row(v) + prep.Q.row(start.images[i]) - prep.aligned.row(from);
+        }
+      }
       for_each_vertex(n_, [&](int v) { R_[static_cast<std::size_t>(v)] = nearest_rotation(edge_covariance(v)); });
     }
     levels_ = std::max(1, options.levels);
@@ -445,7 +481,11 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
     if (t < -1 || t >= target.num_vertices())
       throw InvalidInputError(fmt::format("non-rigid refinement: target vertex {} out of range (the target has {})", t,
                                           target.num_vertices()));
-  const std::unique_ptr<Prepared> prep = options.enabled && options.iterations > 0 ? prepare(source, target, map) : nullptr;
+  // Fewer than three matches: nothing to align to (the fill does not count).
+  const bool enough = std::count_if(map.begin(), map.end(), [](int t) { return t >= 0; }) >= 3;
+  const Start start = start_of(source, map, options.fill_start && enough);
+  const std::unique_ptr<Prepared> prep =
+      options.enabled && options.iterations > 0 && enough ? prepare(source, target, start.images) : nullptr;
   if (!prep) {
     NonrigidIcpResult unchanged;
     unchanged.map = map;
@@ -457,11 +497,11 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
   std::vector<std::unique_ptr<Deformation>> runs;
   std::vector<bool> at_map;
   if (options.start != NonrigidStart::Map) {
-    runs.push_back(std::make_unique<Deformation>(*prep, source, map, options, false));
+    runs.push_back(std::make_unique<Deformation>(*prep, source, map, start, options, false));
     at_map.push_back(false);
   }
   if (options.start != NonrigidStart::Rigid) {
-    runs.push_back(std::make_unique<Deformation>(*prep, source, map, options, true));
+    runs.push_back(std::make_unique<Deformation>(*prep, source, map, start, options, true));
     at_map.push_back(true);
   }
   const std::size_t count = runs.size();

@@ -116,8 +116,14 @@ TEST(BenchCommand, EachTargetsOwnSymmetry) {
   ASSERT_LT(column("t_rival"), row.size());
   ASSERT_LT(column("rival"), row.size());
   const std::string rival = row[column("rival")];
-  EXPECT_TRUE(rival.empty() || rival == "won" || rival == "lost" || rival == "stopped") << rival;
-  EXPECT_EQ(rival.empty(), std::stod(row[column("t_rival")]) == 0.0);
+  EXPECT_TRUE(rival.empty() || rival == "won" || rival == "lost" || rival == "stopped" || rival == "skipped") << rival;
+  // A rival not finished (the winner's dense map too unmatched for stage 6 to judge) takes no time.
+  if (rival != "skipped") {
+    EXPECT_EQ(rival.empty(), std::stod(row[column("t_rival")]) == 0.0);
+  }
+  // Both candidates' unmatched shares before stage 6, where a rival was there.
+  ASSERT_LT(column("rival_unmatched_share"), row.size());
+  EXPECT_EQ(rival.empty(), row[column("leader_unmatched_share")].empty());
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("flipped (nearer the mirrored truth, F): 0 of 1 pairs"), std::string::npos) << text;

@@ -1235,6 +1235,51 @@ TEST(Matcher, RealFaustPairsRivalStopsOnceItCannotWin) {
   EXPECT_LT(evaluate_map(p->target, r.map, p->truth).d_grd, 3.0);
 }
 
+// The last word needs two sound starts (MatchOptions::rival_max_unmatched). FAUST tr_reg_003 ->
+// tr_reg_014 leaves a few vertices unmatched in the winner's dense map: with no share allowed, the
+// rival is not finished (no time, no dense map of its own), the report says it was not judged, and
+// the map is the winner's, which it is at the default too (the rival loses there).
+TEST(Matcher, RealFaustPairsRivalIsNotFinishedWhereTheWinnersDenseMapIsTooUnmatched) {
+  const auto p = real_pair("faust", "tr_reg_003", "tr_reg_014", ".ply");
+  if (!p) GTEST_SKIP() << "no ../shared/data/faust";
+  const MatchResult r = match(p->source, p->target, {});
+  ASSERT_FALSE(r.rival_what.empty());
+  ASSERT_FALSE(r.rival_won);
+  ASSERT_GT(r.leader_unmatched, 0);
+  EXPECT_FALSE(r.rival_skipped);
+  EXPECT_GE(r.rival_unmatched, 0);
+  MatchOptions strict;
+  strict.rival_max_unmatched = 0;
+  const MatchResult s = match(p->source, p->target, strict);
+  EXPECT_EQ(s.rival_what, r.rival_what);
+  EXPECT_TRUE(s.rival_skipped);
+  EXPECT_FALSE(s.rival_won);
+  EXPECT_EQ(s.leader_unmatched, r.leader_unmatched);
+  EXPECT_EQ(s.rival_unmatched, -1);
+  EXPECT_EQ(s.times.rival, 0.0);
+  EXPECT_EQ(s.map, r.map);
+  const auto report = match_report(s, {});
+  EXPECT_EQ(report.at("rival").at("judged"), false);
+  EXPECT_EQ(report.at("rival").at("leader_unmatched"), r.leader_unmatched);
+}
+
+// ... and where the rival's own dense map is the one too unmatched (TOSCA-remeshed dog0 -> dog1: the
+// winner's leaves none, the rival's 7 %), its stage 6 is not run and it cannot win.
+TEST(Matcher, RealToscaRemeshedDogsRivalIsNotJudgedFromItsTooUnmatchedDenseMap) {
+  const auto p = real_pair("tosca-remeshed", "dog0", "dog1", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/tosca-remeshed";
+  MatchOptions strict;
+  strict.rival_max_unmatched = 0.01;
+  const MatchResult s = match(p->source, p->target, strict);
+  ASSERT_FALSE(s.rival_what.empty());
+  ASSERT_LE(s.leader_unmatched, 0.01 * p->source.num_vertices());
+  EXPECT_GT(s.rival_unmatched, 0.01 * p->source.num_vertices());
+  EXPECT_TRUE(s.rival_skipped);
+  EXPECT_FALSE(s.rival_won);
+  EXPECT_EQ(s.rival_iterations, 0);
+  EXPECT_LT(evaluate_map(p->target, s.map, p->truth).d_grd, 3.0);
+}
+
 // Stage 0 on SCAPE mesh005 with three tunnels (seed 1) against mesh006: every handle of the noisy
 // shape is cut round its tube, the tubes go, and the pair is matched as a clean one (the Euler
 // characteristics agree again): D_grd 1.80 against 2.09 on the clean pair. Uncut, the brute force has

@@ -158,6 +158,42 @@ TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   EXPECT_TRUE(one.deformed.allFinite());
 }
 
+// The start from a complete map (NonrigidIcpOptions::fill_start): the figure's rest pose onto its
+// bent pose, the truth (the identity) on all but one arm's end, which is unmatched (14 % of the
+// vertices). Filled in from the rest of its arm, the end deforms onto its true place (0.09 edges off
+// when written); left at the rigid alignment, it ends 3.9 edges off, and the objective is twice as
+// high. Either way it stays unmatched in the map, and the matched vertices keep their true images.
+TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  const int n = source.num_vertices();
+  std::vector<int> map(static_cast<std::size_t>(n), -1);
+  int unmatched = 0;
+  for (int v = 0; v < n; ++v) {
+    if (source.V(v, 0) < 0.3) map[static_cast<std::size_t>(v)] = v;
+    else ++unmatched;
+  }
+  ASSERT_GT(unmatched, n / 10);
+  const double edge = build_edge_graph(target).mean_edge_length();
+  auto end_error = [&](const NonrigidIcpResult& r) {  // the unmatched part's deformed places to their true ones
+    double sum = 0;
+    for (int v = 0; v < n; ++v)
+      if (map[static_cast<std::size_t>(v)] < 0) sum += (r.deformed.row(v) - target.V.row(v)).norm();
+    return sum / unmatched / edge;
+  };
+  const NonrigidIcpResult filled = nonrigid_icp(source, target, map, {});
+  const NonrigidIcpResult bare = nonrigid_icp(source, target, map, {.fill_start = false});
+  EXPECT_LT(end_error(filled), 0.5);
+  EXPECT_GT(end_error(bare), 2.0);
+  EXPECT_LT(filled.energy, 0.75 * bare.energy);
+  std::vector<int> truth(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
+  for (const NonrigidIcpResult* r : {&filled, &bare}) {
+    for (int v = 0; v < n; ++v) EXPECT_EQ(r->map[static_cast<std::size_t>(v)] < 0, map[static_cast<std::size_t>(v)] < 0) << "vertex " << v;
+    EXPECT_LT(mean_error(target, r->map, truth), 0.05);  // the matched vertices stay (nearly all exactly) at the truth
+  }
+}
+
 // The trace: one entry per checkpoint, the lower start's objective there, the last one the end's.
 // Against a bar (another candidate's trace) the call goes the whole way and gives the same result as
 // without one while it stays within the margin; a bar far below stops both starts at stop_from, and

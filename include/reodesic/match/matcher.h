@@ -321,6 +321,13 @@ struct MatchOptions {
   // within as many of its own): a body turned round deforms nearly rigidly too, and the key's
   // rigidity judges it instead.
   double rival_flip_radii = 2.0;
+  // ... and only between two dense maps that each leave at most this share of the source unmatched
+  // (else the winner stays: the rival is not finished, or its stage 6 not run). A dense map that
+  // leaves most of the source unmatched is too thin a footing for stage 6 to judge a whole map by,
+  // even from a filled-in start (NonrigidIcpOptions::fill_start): with the paper's dense map, SCAPE
+  // 002->007 (76 % and 78 % unmatched) and the seed-1 tunnels' 004->005 (48 % and 40 %) went to the
+  // wrong rival. The rivals that won rightly left at most 19.5 % (NOTES.md section 70).
+  double rival_max_unmatched = 1.0 / 3.0;
   // Stage 0 (not in the paper, handles.h): where one shape has more handles than the other (2C - chi
   // - B, twice the genus), the excess is cut off that shape before anything else: a short loop round
   // each handle (a tunnel's tube, a glued contact's neck) cut and both sides capped, so that the two
@@ -426,6 +433,12 @@ struct MatchResult {
   double rival_key_gap = 0, rival_energy = 0, leader_energy = 0;
   int rival_iterations = 0;
   bool rival_won = false, rival_stopped = false;
+  // Each one's unmatched source vertices in its dense map, before stage 6 (stage 6 starts from the
+  // matched ones only); -1 where the rival was not finished.
+  int leader_unmatched = -1, rival_unmatched = -1;
+  // The last word was not spoken: one of the two dense maps left more than
+  // MatchOptions::rival_max_unmatched unmatched (the winner's: the rival was not finished).
+  bool rival_skipped = false;
   double orientation = 0;               // orientation agreement of the dense map at the samples (polished)
   double orientation_before_polish = 0;
   bool twin = false;                    // the winner is a finalist's reflected twin
