@@ -733,8 +733,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
   // Stages 5b-6 for one candidate of the selection, into `out` (the selection's fields already set).
   // `bar`: the other candidate's stage-6 trace where this one is a rival (its stage 6 stops early once
   // it cannot win), else empty.
-  // `judged`: false for a rival whose dense map leaves more than MatchOptions::rival_max_unmatched
-  // unmatched: its stage 6 is not run, and it cannot win.
+  // Whether stage 6 can judge a dense map that leaves `unmatched` source vertices unmatched
+  // (MatchOptions::rival_max_unmatched).
+  auto judgeable = [&](int unmatched) { return unmatched <= o.rival_max_unmatched * S->num_vertices(); };
+  // `judged`: false for a rival whose dense map is not judgeable: its stage 6 is not run, and it
+  // cannot win.
   auto finish = [&](MatchResult& out, DenseRun fin_run, PolishResult fin_polished, bool fin_have_polished,
                     std::size_t fin_chosen, const std::vector<double>& bar, bool* judged = nullptr) {
     {  // its rows on T, if it lost them while another candidate led (or another was finished first)
@@ -866,7 +869,7 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     say(fmt::format("dense map: {} anchors, {:.0f} candidates per vertex, {} unmatched ({:.2f} s)", out.anchors.size(),
                     out.dense.mean_candidates, out.dense.unmatched, out.times.dense));
     if (judged) {
-      *judged = out.dense.unmatched <= o.rival_max_unmatched * S->num_vertices();
+      *judged = judgeable(out.dense.unmatched);
       if (!*judged) return;
     }
     // Stage 6 (not in the paper, nonrigid_icp.h): the source deformed onto the target as rigidly as
@@ -902,13 +905,9 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
     const auto t_leader = Clock::now();
     finish(r, std::move(best_run), std::move(best_polished), have_polished, chosen, {});
     const double leader_seconds = since(t_leader);
-    const double most_unmatched = o.rival_max_unmatched * S->num_vertices();
+    const double leader_energy = r.nonrigid_energy;
     const int leader_unmatched = r.dense.unmatched;
-    r.rival_what = rival->what;
-    r.rival_key_gap = rival->gap;
-    r.leader_energy = r.nonrigid_energy;
-    r.leader_unmatched = leader_unmatched;
-    if (leader_unmatched > most_unmatched) {
+    if (!judgeable(leader_unmatched)) {
       say(fmt::format("rival: {} (the runner-up class, its key {:.2f} edges higher) not finished: the winner's dense map leaves "
                       "{:.1f} % unmatched, more than stage 6 can judge from ({:.0f} %)",
                       rival->what, rival->gap, 100.0 * leader_unmatched / S->num_vertices(), 100 * o.rival_max_unmatched));
@@ -935,26 +934,29 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         say(fmt::format("stage 6 decides: objective {:.4g} (the selection's winner) against {:.4g} (the rival): {}",
                         r.nonrigid_energy, alt.nonrigid_energy, rival_wins ? "the rival wins" : "the winner stays"));
       }
-      const double leader_energy = r.nonrigid_energy, rival_energy = alt.nonrigid_energy;
+      // The rival's own figures, taken before it may become the result.
+      const double rival_energy = alt.nonrigid_energy;
+      const int rival_iterations = alt.nonrigid_iterations, rival_unmatched = alt.dense.unmatched;
+      const bool rival_stopped = alt.nonrigid_stopped;
       // The time of the one that lost is the rival's time; the stage times are the winner's.
       const double loser_seconds = rival_wins ? leader_seconds : rival_seconds;
       if (rival_wins) {
         for (SelectionCandidate& sc : alt.selection) sc.wins = false;
         alt.selection[rival->selection_index].wins = true;
         r = std::move(alt);
-        r.rival_what = rival->what;
-        r.rival_key_gap = rival->gap;
-        r.leader_unmatched = leader_unmatched;
       }
       r.rival_energy = rival_energy;
-      r.leader_energy = leader_energy;
       r.rival_won = rival_wins;
-      r.rival_iterations = alt.nonrigid_iterations;
-      r.rival_stopped = alt.nonrigid_stopped;
-      r.rival_unmatched = rival_wins ? r.dense.unmatched : alt.dense.unmatched;
+      r.rival_iterations = rival_iterations;
+      r.rival_stopped = rival_stopped;
+      r.rival_unmatched = rival_unmatched;
       r.rival_skipped = !judged;
       r.times.rival = loser_seconds;
     }
+    r.rival_what = rival->what;
+    r.rival_key_gap = rival->gap;
+    r.leader_energy = leader_energy;
+    r.leader_unmatched = leader_unmatched;
   }
   r.sparse_candidates = std::move(results);
   r.times.total = since(start);
