@@ -182,15 +182,17 @@ std::unique_ptr<Prepared> prepare(const Mesh& source, const Mesh& target, const 
   return prep;
 }
 
-// The images both starts take (NonrigidIcpOptions::fill_start): the map's, and for each unmatched
-// vertex its nearest matched vertex's along the source's edges (`from`: that vertex; -1 where the map
-// has it). Without the fill, or with nothing matched, the map itself.
+// The images the rigid alignment is fitted to (NonrigidIcpOptions::fill_start): the map's, and for
+// each unmatched vertex its nearest matched vertex's along the source's edges (`from`: that vertex; -1
+// where the map has it). place_filled then turns a filled-in vertex's image into its first pull.
+// Without the fill, or with nothing matched, the map itself.
 struct Start {
   std::vector<int> images, from;
+  Points shift;  // per vertex with a `from`: its displacement at the map start (place_filled)
 };
 
 Start start_of(const Mesh& source, const std::vector<int>& map, bool fill) {
-  Start start{map, std::vector<int>(map.size(), -1)};
+  Start start{map, std::vector<int>(map.size(), -1), Points()};
   if (!fill || std::find(map.begin(), map.end(), -1) == map.end()) return start;
   std::vector<int> matched, nearest;
   for (int v = 0; v < source.num_vertices(); ++v)
@@ -203,6 +205,27 @@ Start start_of(const Mesh& source, const std::vector<int>& map, bool fill) {
       start.images[v] = map[static_cast<std::size_t>(nearest[v])];
     }
   return start;
+}
+
+// Where each filled-in vertex starts, once the rigid alignment is known: at the map start its rigid
+// place shifted as far as the matched vertex it took its image from (`shift`), and in the first
+// iteration of both starts pulled to the target vertex nearest that shifted place, not to the copied
+// image. Pulled to the copied image, a large unmatched part is crushed onto its rim in the first step:
+// on the procedural figure with half or two thirds unmatched in one piece it then ended 3.4 / 3.3
+// edges off against 0.43 / 0.10 (NOTES.md section 71). The copied images still fit the alignment.
+void place_filled(const Prepared& prep, const std::vector<int>& map, Start* start) {
+  const int n = static_cast<int>(map.size());
+  start->shift = Points::Zero(n, 3);
+  for (int v = 0; v < n; ++v) {
+    const std::size_t i = static_cast<std::size_t>(v);
+    if (map[i] >= 0 || start->from[i] < 0) continue;
+    start->shift.row(v) = prep.Q.row(start->images[i]) - prep.aligned.row(start->from[i]);
+    const Eigen::RowVector3d place = prep.aligned.row(v) + start->shift.row(v);
+    Eigen::Index nearest = 0;
+    double squared = 0;
+    prep.tree->index->knnSearch(place.data(), 1, &nearest, &squared);
+    start->images[i] = static_cast<int>(nearest);
+  }
 }
 
 // One run of the deformation, from the rigid alignment or (at_map) from the map's images, one
@@ -230,8 +253,7 @@ class Deformation {
         if (map[i] >= 0) {
           X_.row(v) = prep.Q.row(map[i]);
         } else if (start.images[i] >= 0) {
-          const int from = start.from[i];
-          X_.row(v) = prep.aligned.row(v) + prep.Q.row(start.images[i]) - prep.aligned.row(from);
+          X_.row(v) = prep.aligned.row(v) + start.shift.row(v);
         }
       }
       for_each_vertex(n_, [&](int v) { R_[static_cast<std::size_t>(v)] = nearest_rotation(edge_covariance(v)); });
@@ -483,9 +505,10 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
                                           target.num_vertices()));
   // Fewer than three matches: nothing to align to (the fill does not count).
   const bool enough = std::count_if(map.begin(), map.end(), [](int t) { return t >= 0; }) >= 3;
-  const Start start = start_of(source, map, options.fill_start && enough);
+  Start start = start_of(source, map, options.fill_start && enough);
   const std::unique_ptr<Prepared> prep =
       options.enabled && options.iterations > 0 && enough ? prepare(source, target, start.images) : nullptr;
+  if (prep) place_filled(*prep, map, &start);
   if (!prep) {
     NonrigidIcpResult unchanged;
     unchanged.map = map;

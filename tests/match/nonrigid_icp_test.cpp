@@ -3,6 +3,8 @@
 // rigidly moved copy (whatever the target's vertex order), nearer for the figure's bent pose; it keeps
 // unmatched vertices unmatched, changes nothing without three matches, refuses a malformed map, and
 // is the same for any thread count.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -191,6 +193,43 @@ TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
   for (const NonrigidIcpResult* r : {&filled, &bare}) {
     for (int v = 0; v < n; ++v) EXPECT_EQ(r->map[static_cast<std::size_t>(v)] < 0, map[static_cast<std::size_t>(v)] < 0) << "vertex " << v;
     EXPECT_LT(mean_error(target, r->map, truth), 0.05);  // the matched vertices stay (nearly all exactly) at the truth
+  }
+}
+
+// The same with half or two thirds of the figure unmatched in one piece (every vertex beyond a plane
+// across it). The filled-in part's first pulls go to the target vertices nearest its shifted places,
+// not to the images it copied from its rim: pulled there, the whole part was crushed onto the rim in
+// the first step (51 % / 66 % unmatched: 3.4 / 3.3 edges off when written), and ended worse than with
+// no fill at all (3.7 / 3.0). With the pulls from its places it lands 0.43 / 0.10 edges off.
+TEST(NonrigidIcp, HalfTheFigureUnmatchedInOnePieceFilledInLandsInPlace) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
+  const int n = source.num_vertices();
+  const double edge = build_edge_graph(target).mean_edge_length();
+  std::vector<double> xs(source.V.col(0).data(), source.V.col(0).data() + n);
+  std::sort(xs.begin(), xs.end());
+  for (const double share : {0.5, 2.0 / 3}) {
+    const double cut = xs[static_cast<std::size_t>((1 - share) * n)];
+    std::vector<int> map(static_cast<std::size_t>(n), -1);
+    int unmatched = 0;
+    for (int v = 0; v < n; ++v) {
+      if (source.V(v, 0) < cut) map[static_cast<std::size_t>(v)] = v;
+      else ++unmatched;
+    }
+    ASSERT_NEAR(static_cast<double>(unmatched) / n, share, 0.05);
+    auto part_error = [&](const NonrigidIcpResult& r) {
+      double sum = 0;
+      for (int v = 0; v < n; ++v)
+        if (map[static_cast<std::size_t>(v)] < 0) sum += (r.deformed.row(v) - target.V.row(v)).norm();
+      return sum / unmatched / edge;
+    };
+    const NonrigidIcpResult filled = nonrigid_icp(source, target, map, {});
+    const NonrigidIcpResult bare = nonrigid_icp(source, target, map, {.fill_start = false});
+    EXPECT_LT(part_error(filled), 0.75) << "share " << share;
+    EXPECT_GT(part_error(bare), 2.0) << "share " << share;
+    EXPECT_LT(filled.energy, 0.5 * bare.energy) << "share " << share;
+    for (int v = 0; v < n; ++v)
+      EXPECT_EQ(filled.map[static_cast<std::size_t>(v)] < 0, map[static_cast<std::size_t>(v)] < 0) << "vertex " << v;
   }
 }
 

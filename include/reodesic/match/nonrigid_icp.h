@@ -51,17 +51,22 @@ struct NonrigidIcpOptions {
   double map_reach_edges = 0;
   // Both starts from a complete map (session 36, NOTES.md section 70): each unmatched vertex of the
   // input map takes, for the start only, the image of its nearest matched vertex along the source's
-  // edges. The rigid alignment is fitted to those images too, they pull in the first iteration, and at
-  // the map start the vertex sits at its rigid place shifted as far as that matched vertex's. The
-  // result keeps it unmatched. Without it a dense map that leaves much of the source unmatched gives
+  // edges. The rigid alignment is fitted to those images too, and at the map start the vertex sits at
+  // its rigid place shifted as far as that matched vertex's. In the first iteration of both starts it
+  // is pulled to the target vertex nearest that shifted place (session 37; pulled to the copied image,
+  // a large unmatched part was crushed onto its rim: the paper's dense map on SCAPE 3.48 -> 3.26, on
+  // SCAPE with tunnels 7.62 -> 7.57, the default level or better, NOTES.md section 71). The result
+  // keeps it unmatched. Without it a dense map that leaves much of the source unmatched gives
   // both starts a poor footing: SCAPE 003->004 with the paper's dense map (71 % unmatched) ended at
   // 2.90e-5 from either start and lost stage 6's last word to a wrong map (D_grd 4.11 -> 53.3); with
   // it 1.06e-5, D_grd 1.62, and the wrong rival stops; that ablation row 8.91 -> 3.48. At the default:
   // TOSCA 2.91 -> 2.82, SHREC'19 2.68 -> 2.62, lion-cat 2.00 -> 1.97, FAUST 1.05 -> 1.07, TOPKIDS
   // 10.73 -> 10.74, SCAPE and the tunnels level. Measured against, on the paper's dense map: the
   // copied image as the map start's place (the part crushed onto its rim; 5.39), and the alignment
-  // and first pulls from the matched vertices only (11.45). On the procedural figure the fill loses
-  // where one piece of half the figure or more is unmatched (NOTES.md section 70).
+  // and first pulls from the matched vertices only (11.45). On the procedural figure the fill still loses
+  // where most of it (84 %) is unmatched in one piece: 2.8 edges off against 2.0 without (NOTES.md
+  // section 71). Also measured and not kept: the displacements interpolated harmonically over the
+  // unmatched part instead of copied (no better on the figure, 3.31 / 7.50 on the two ablation rows).
   bool fill_start = true;
   // > 0: every 20 iterations each source edge's weight falls with its strain |(X_v - X_u) - R (P_v -
   // P_u)| / |P_v - P_u| as 1 / (1 + (strain / robust_strain)^2). The matcher sets it where the
