@@ -162,9 +162,10 @@ TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
 
 // The start from a complete map (NonrigidIcpOptions::fill_start): the figure's rest pose onto its
 // bent pose, the truth (the identity) on all but one arm's end, which is unmatched (14 % of the
-// vertices). Filled in from the rest of its arm, the end deforms onto its true place (0.09 edges off
-// when written); left at the rigid alignment, it ends 3.9 edges off, and the objective is twice as
-// high. Either way it stays unmatched in the map, and the matched vertices keep their true images.
+// vertices). Filled in from the rest of its arm, the end deforms near its true place (0.61 edges off
+// since session 37's first pulls from the shifted places, 0.09 with session 36's pulls to the copied
+// images; NOTES.md section 71); left at the rigid alignment, it ends 3.9 edges off, and the objective
+// is 40 % higher. Either way it stays unmatched in the map, and the matched vertices keep their true images.
 TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
@@ -185,9 +186,9 @@ TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
   };
   const NonrigidIcpResult filled = nonrigid_icp(source, target, map, {});
   const NonrigidIcpResult bare = nonrigid_icp(source, target, map, {.fill_start = false});
-  EXPECT_LT(end_error(filled), 0.5);
-  EXPECT_GT(end_error(bare), 2.0);
-  EXPECT_LT(filled.energy, 0.75 * bare.energy);
+  EXPECT_LT(end_error(filled), 1.0);
+  EXPECT_GT(end_error(bare), 3.0);
+  EXPECT_LT(filled.energy, 0.8 * bare.energy);
   std::vector<int> truth(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
   for (const NonrigidIcpResult* r : {&filled, &bare}) {
