@@ -200,8 +200,9 @@ TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
 // The same with half or two thirds of the figure unmatched in one piece (every vertex beyond a plane
 // across it). The filled-in part's first pulls go to the target vertices nearest its shifted places,
 // not to the images it copied from its rim: pulled there, the whole part was crushed onto the rim in
-// the first step (51 % / 66 % unmatched: 3.4 / 3.3 edges off when written), and ended worse than with
-// no fill at all (3.7 / 3.0). With the pulls from its places it lands 0.43 / 0.10 edges off.
+// the first step (51 % / 66 % unmatched: 3.4 / 3.3 edges off when written), about as far as with no
+// fill at all (3.7 / 2.9). With the pulls from its places it lands 0.43 / 0.10 edges off (NOTES.md
+// section 71).
 TEST(NonrigidIcp, HalfTheFigureUnmatchedInOnePieceFilledInLandsInPlace) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});
