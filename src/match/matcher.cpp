@@ -661,6 +661,12 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       auto swaps_symmetric_extremities = [&](const SparseMap& leader, const SparseMap& other) {
         const std::size_t m = std::min<std::size_t>({static_cast<std::size_t>(extremities), leader.size(), other.size()});
         const double radius = o.rival_flip_radii * T->sampling_radius;
+        // The leader's extremity images need distance rows: polished images need not be samples, and
+        // the screen's rows may have been dropped (at N = 100 two tunnelled SCAPE pairs failed here
+        // with "no geodesic row", NOTES.md section 71).
+        std::vector<int> images(m);
+        for (std::size_t e = 0; e < m; ++e) images[e] = leader[e].target;
+        T->ensure_rows(images);
         std::vector<int> partner(m, -1);
         for (const auto& pair : symmetric_pairs(*S, static_cast<int>(m), o.symmetry))
           for (std::size_t a = 0; a < m; ++a)

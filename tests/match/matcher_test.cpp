@@ -1315,6 +1315,22 @@ TEST(Matcher, RealTunnelledScapePairIsMatchedOnceItsHandlesAreCut) {
   EXPECT_LT(evaluate_map(p->target, c.map, truth).unmatched_share, 0.001);
 }
 
+// The same pair at N = 100 (the ablation's row). The last word's check for a rival that only swaps
+// symmetric extremities reads distances from the leader's polished extremity images, which need not
+// be samples: before session 37 it threw "internal: no geodesic row for anchor vertex 5431" here
+// (NOTES.md section 71). Now the pair is matched, and right (1.75 when written).
+TEST(Matcher, RealTunnelledScapePairAtHundredSamplesHasTheRowsItsLastWordReads) {
+  auto p = real_pair("scape", "mesh005", "mesh006", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  MatchOptions o;
+  o.shape.num_samples = 100;
+  const MatchResult r = match(noisy.mesh, p->target, o);
+  ASSERT_EQ(r.map.size(), static_cast<std::size_t>(noisy.mesh.num_vertices()));
+  EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 3.0);
+}
+
 // The shortcut set's human with a tunnel between the legs against SHREC'19 shape44 (another body,
 // another mesh). By farthest point two of the noisy shape's five extremities land on the legs'
 // shortcut and the map is wrong (D_grd 11.9 with the ratio filter, 51.8 without); with AGD maxima (the
