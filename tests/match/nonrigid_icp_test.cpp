@@ -160,6 +160,18 @@ TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   EXPECT_TRUE(one.deformed.allFinite());
 }
 
+// The unmatched part's deformed places from their true ones (the identity), in target mean edges.
+double unmatched_part_error(const Mesh& target, const std::vector<int>& map, const NonrigidIcpResult& r, double edge) {
+  double sum = 0;
+  int count = 0;
+  for (std::size_t v = 0; v < map.size(); ++v)
+    if (map[v] < 0) {
+      sum += (r.deformed.row(static_cast<Eigen::Index>(v)) - target.V.row(static_cast<Eigen::Index>(v))).norm();
+      ++count;
+    }
+  return count > 0 ? sum / count / edge : 0.0;
+}
+
 // The start from a complete map (NonrigidIcpOptions::fill_start): the figure's rest pose onto its
 // bent pose, the truth (the identity) on all but one arm's end, which is unmatched (14 % of the
 // vertices). Filled in from the rest of its arm, the end deforms near its true place (0.61 edges off
@@ -178,12 +190,7 @@ TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
   }
   ASSERT_GT(unmatched, n / 10);
   const double edge = build_edge_graph(target).mean_edge_length();
-  auto end_error = [&](const NonrigidIcpResult& r) {  // the unmatched part's deformed places to their true ones
-    double sum = 0;
-    for (int v = 0; v < n; ++v)
-      if (map[static_cast<std::size_t>(v)] < 0) sum += (r.deformed.row(v) - target.V.row(v)).norm();
-    return sum / unmatched / edge;
-  };
+  auto end_error = [&](const NonrigidIcpResult& r) { return unmatched_part_error(target, map, r, edge); };
   const NonrigidIcpResult filled = nonrigid_icp(source, target, map, {});
   const NonrigidIcpResult bare = nonrigid_icp(source, target, map, {.fill_start = false});
   EXPECT_LT(end_error(filled), 1.0);
@@ -219,12 +226,7 @@ TEST(NonrigidIcp, HalfTheFigureUnmatchedInOnePieceFilledInLandsInPlace) {
       else ++unmatched;
     }
     ASSERT_NEAR(static_cast<double>(unmatched) / n, share, 0.05);
-    auto part_error = [&](const NonrigidIcpResult& r) {
-      double sum = 0;
-      for (int v = 0; v < n; ++v)
-        if (map[static_cast<std::size_t>(v)] < 0) sum += (r.deformed.row(v) - target.V.row(v)).norm();
-      return sum / unmatched / edge;
-    };
+    auto part_error = [&](const NonrigidIcpResult& r) { return unmatched_part_error(target, map, r, edge); };
     const NonrigidIcpResult filled = nonrigid_icp(source, target, map, {});
     const NonrigidIcpResult bare = nonrigid_icp(source, target, map, {.fill_start = false});
     EXPECT_LT(part_error(filled), 0.75) << "share " << share;

@@ -64,7 +64,8 @@ struct NonrigidIcpOptions {
   // 10.73 -> 10.74, SCAPE and the tunnels level. Measured against, on the paper's dense map: the
   // copied image as the map start's place (the part crushed onto its rim; 5.39), and the alignment
   // and first pulls from the matched vertices only (11.45). On the procedural figure the fill still loses
-  // where most of it (84 %) is unmatched in one piece: 2.8 edges off against 2.0 without (NOTES.md
+  // where most of it (84 % or more) is unmatched in one piece, and the session-37 pulls lose to the
+  // copied ones on a small bent tip (6-14 % unmatched: 0.6-2.5 edges off against 0.04-1.05; NOTES.md
   // section 71). Also measured and not kept: the displacements interpolated harmonically over the
   // unmatched part instead of copied (no better on the figure, 3.31 / 7.50 on the two ablation rows).
   bool fill_start = true;
