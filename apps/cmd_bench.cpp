@@ -90,6 +90,10 @@ struct SetSummary {
   double flipped_share = -1, mean_flips_accepted = -1, mean_not_flipped = -1;
   std::vector<double> thresholds, curve;  // the set's error-fraction curve: the mean over its pairs
   std::string csv;
+  // The pairs that could not be served ("SOURCE -> TARGET: why"): left out of every figure above, so
+  // a row's mean is over `pairs_run` pairs only and says so.
+  int pairs_run = 0;
+  std::vector<std::string> failures;
 };
 
 double mean_of(const std::vector<double>& v) {
@@ -142,7 +146,8 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
   csv << "pair,source_vertices,target_vertices,d_grd,unmatched_share,sparse_d_grd,refined_d_grd,sparse_matches,seconds,"
          "t_laplacian,t_eigen,t_sampling,t_brute,t_sparse,t_refine,t_selection,t_fine,t_dense,t_nonrigid,t_handles,t_rival,rival,leader_unmatched_share,rival_unmatched_share,orientation,"
          "truth_seeded,truth_polished,map_seeded,map_polished,d_grd_mirrored,flipped\n";
-  int failed = 0, far_off = 0, far_off_data = 0;
+  int far_off = 0, far_off_data = 0;
+  std::vector<std::string> failures;
   for (const Pair& p : pairs) {
     const std::string name = std::filesystem::path(p.source).stem().string() + " -> " +
                              std::filesystem::path(p.target).stem().string();
@@ -223,11 +228,12 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
                          iso_csv, mirror_csv);
     } catch (const Error& e) {
       // One pair that cannot be served (e.g. no tunnel site for --perturb) is reported, not fatal.
-      ++failed;
+      failures.push_back(name + ": " + e.what());
       if (rows) fmt::print("{:<44} failed: {}\n", name, e.what());
     }
   }
-  if (failed > 0 && rows) fmt::print("{} of {} pairs failed and are left out of the summary\n", failed, pairs.size());
+  if (!failures.empty() && rows)
+    fmt::print("{} of {} pairs failed and are left out of the summary\n", failures.size(), pairs.size());
   if (rows) {
     fmt::print("{:<44} {:>7} {:>7} {:>8.3f} {:>8.1f}% {:>8.2f} {:>8.2f} {:>8.2f}\n", "mean", "", "", mean_of(d_grd),
                100 * mean_of(unmatched), mean_of(sparse_d), mean_of(refined_d), mean_of(seconds));
@@ -244,7 +250,7 @@ SetSummary run_set(const std::filesystem::path& dir, const std::vector<Pair>& pa
                  far_off, kFarOff, far_off_data);
   }
   SetSummary out{mean_of(d_grd), median(d_grd), mean_of(unmatched), mean_of(seconds), mean_of(reversed), -1, -1, -1,
-                 thresholds, mean_curve(curves), csv.str()};
+                 thresholds, mean_curve(curves), csv.str(), static_cast<int>(d_grd.size()), failures};
   if (symmetry && !flipped.empty()) {
     out.flipped_share = mean_of(flipped);
     out.mean_flips_accepted = mean_of(accepted);
@@ -437,11 +443,12 @@ void register_bench(CLI::App& app) {
                      {{"default", summary.curve}});
       return;
     }
-    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9} {:>9}{}\n", "configuration", "mean D_grd", "median", "unmatched", "reversed",
-               "seconds", sym ? "    flips  accepted" : "");
+    fmt::print("{:<26} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7}{}\n", "configuration", "mean D_grd", "median", "unmatched",
+               "reversed", "seconds", "pairs", sym ? "    flips  accepted" : "");
     std::ostringstream csv;
     csv << "configuration,mean_d_grd,median_d_grd,unmatched_share,reversed_share,mean_seconds,flipped_share,"
-           "mean_d_grd_flips_accepted\n";
+           "mean_d_grd_flips_accepted,pairs_run,pairs_failed,failed_pairs\n";
+    int rows_short = 0;
     std::vector<CurveSeries> series;
     std::vector<double> thresholds;
     for (const auto& [name, words] : ablation_configurations()) {
@@ -451,18 +458,30 @@ void register_bench(CLI::App& app) {
       const std::string flips = summary.flipped_share < 0 ? std::string()
                                                           : fmt::format(" {:>7.0f}% {:>9.3f}", 100 * summary.flipped_share,
                                                                         summary.mean_flips_accepted);
-      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>8.0f}% {:>9.2f}{}\n", name, summary.mean_d_grd,
-                 summary.median_d_grd, 100 * summary.mean_unmatched, 100 * summary.reversed_share, summary.mean_seconds, flips);
+      // A row short of pairs says so: its count of pairs ("10/12") and, under it, each failed pair and why.
+      const std::string count = fmt::format("{}/{}", summary.pairs_run, summary.pairs_run + summary.failures.size());
+      fmt::print("{:<26} {:>10.3f} {:>10.3f} {:>9.1f}% {:>8.0f}% {:>9.2f} {:>7}{}\n", name, summary.mean_d_grd,
+                 summary.median_d_grd, 100 * summary.mean_unmatched, 100 * summary.reversed_share, summary.mean_seconds,
+                 count, flips);
+      for (const std::string& why : summary.failures) fmt::print("    failed, left out of the row: {}\n", why);
       std::fflush(stdout);
-      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{},{}\n", name, summary.mean_d_grd, summary.median_d_grd,
+      rows_short += !summary.failures.empty();
+      std::string failed_names;  // "SOURCE -> TARGET" of each failed pair, ';'-separated (names have no commas)
+      for (const std::string& why : summary.failures)
+        failed_names += (failed_names.empty() ? "" : ";") + why.substr(0, why.find(": "));
+      csv << fmt::format("{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{},{},{},{},{}\n", name, summary.mean_d_grd, summary.median_d_grd,
                          summary.mean_unmatched, summary.reversed_share, summary.mean_seconds,
                          summary.flipped_share < 0 ? "" : fmt::format("{:.5f}", summary.flipped_share),
-                         summary.flipped_share < 0 ? "" : fmt::format("{:.5f}", summary.mean_flips_accepted));
+                         summary.flipped_share < 0 ? "" : fmt::format("{:.5f}", summary.mean_flips_accepted),
+                         summary.pairs_run, summary.failures.size(), failed_names);
       if (!summary.thresholds.empty()) {
         thresholds = summary.thresholds;
         series.push_back({name, summary.curve});
       }
     }
+    if (rows_short > 0)
+      fmt::print("{} configuration{} short of pairs: {} figures are over the pairs that ran only\n", rows_short,
+                 rows_short == 1 ? " is" : "s are", rows_short == 1 ? "its" : "their");
     if (!args->out.empty()) write_file_atomically(args->out, [&](std::ostream& out) { out << csv.str(); });
     if (!args->curves.empty())
       write_curves(args->curves, set_name + (noise ? " (" + args->perturb + ")" : "") + ": ablation",

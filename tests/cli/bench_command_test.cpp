@@ -169,4 +169,48 @@ TEST(BenchCommand, AblationRowsRunOnlyTheNamedConfigurations) {
   fs::remove_all(dir);
 }
 
+// A pair that cannot be served is left out of an ablation row, and the row says so: its count of
+// pairs, the failed pair and why under it on stdout, and the count and names in the CSV. (Before,
+// the tunnels' N = 100 row silently covered 10 of 12 pairs; NOTES.md section 72.)
+TEST(BenchCommand, AblationRowsSayWhichPairsFailed) {
+  const fs::path dir = fs::temp_directory_path() / ("reodesic_bench_failed_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path set = dir / "set", log = dir / "log.txt", csv = dir / "rows.csv";
+  ASSERT_EQ(run("demo --resolution 1 --write '" + set.string() + "'", log), 0);
+  {
+    std::ifstream in(set / "pairs.tsv");
+    std::string header, first;
+    std::getline(in, header);
+    std::getline(in, first);
+    in.close();
+    std::ofstream out(set / "pairs.tsv");
+    out << header << "\n" << first << "\nmeshes/broken.off\tmeshes/figure_pose1.off\ttruth/figure_pose0__figure_pose1.txt\n";
+    std::ofstream(set / "meshes" / "broken.off") << "OFF garbage\n";
+  }
+  ASSERT_EQ(run("bench '" + set.string() + "' --ablation --ablation-rows default --out '" + csv.string() + "'", log), 0);
+  std::vector<std::string> header;
+  const auto rows = read_rows(csv, &header);
+  ASSERT_EQ(rows.size(), 1u);
+  const auto& row = rows.at("default");
+  ASSERT_EQ(row.size(), header.size());
+  auto cell = [&](const std::string& name) {
+    const auto at = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(at, header.end()) << name;
+    return at == header.end() ? std::string() : row[static_cast<std::size_t>(at - header.begin())];
+  };
+  EXPECT_EQ(cell("pairs_run"), "1");
+  EXPECT_EQ(cell("pairs_failed"), "1");
+  EXPECT_EQ(cell("failed_pairs"), "broken -> figure_pose1");
+  // The row's figures are the served pair's alone: finite, as the plain run gives.
+  EXPECT_LT(std::stod(cell("mean_d_grd")), 2.0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("1/2"), std::string::npos) << text;
+  EXPECT_NE(text.find("failed, left out of the row: broken -> figure_pose1: "), std::string::npos) << text;
+  EXPECT_NE(text.find("broken.off"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 configuration is short of pairs"), std::string::npos) << text;
+  fs::remove_all(dir);
+}
+
 }  // namespace
