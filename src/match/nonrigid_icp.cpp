@@ -188,19 +188,24 @@ std::unique_ptr<Prepared> prepare(const Mesh& source, const Mesh& target, const 
 // Without the fill, or with nothing matched, the map itself.
 struct Start {
   std::vector<int> images, from;
-  Points shift;  // per vertex with a `from`: its displacement at the map start (place_filled)
+  std::vector<double> reach;  // per vertex with a `from`: its distance from it along the source's edges
+  Points shift;               // per vertex with a `from`: its displacement at the map start (place_filled)
 };
 
 Start start_of(const Mesh& source, const std::vector<int>& map, bool fill) {
-  Start start{map, std::vector<int>(map.size(), -1), Points()};
+  Start start{map, std::vector<int>(map.size(), -1), {}, Points()};
   if (!fill || std::find(map.begin(), map.end(), -1) == map.end()) return start;
   std::vector<int> matched, nearest;
   for (int v = 0; v < source.num_vertices(); ++v)
     if (map[static_cast<std::size_t>(v)] >= 0) matched.push_back(v);
   if (matched.empty()) return start;
-  dijkstra_from_set(build_edge_graph(source), matched, &nearest);
+  const EdgeGraph graph = build_edge_graph(source);
+  const std::vector<double> distance = dijkstra_from_set(graph, matched, &nearest);
+  const double edge = graph.mean_edge_length();
+  start.reach.assign(map.size(), 0.0);
   for (std::size_t v = 0; v < map.size(); ++v)
     if (map[v] < 0 && nearest[v] >= 0) {
+      start.reach[v] = edge > 0 ? distance[v] / edge : 0.0;
       start.from[v] = nearest[v];
       start.images[v] = map[static_cast<std::size_t>(nearest[v])];
     }
@@ -213,13 +218,14 @@ Start start_of(const Mesh& source, const std::vector<int>& map, bool fill) {
 // image. Pulled to the copied image, a large unmatched part is crushed onto its rim in the first step:
 // on the procedural figure with half or two thirds unmatched in one piece it then ended 3.4 / 3.3
 // edges off against 0.43 / 0.10 (NOTES.md section 71). The copied images still fit the alignment.
-void place_filled(const Prepared& prep, const std::vector<int>& map, Start* start) {
+void place_filled(const Prepared& prep, const std::vector<int>& map, double copied_edges, Start* start) {
   const int n = static_cast<int>(map.size());
   start->shift = Points::Zero(n, 3);
   for (int v = 0; v < n; ++v) {
     const std::size_t i = static_cast<std::size_t>(v);
     if (map[i] >= 0 || start->from[i] < 0) continue;
     start->shift.row(v) = prep.Q.row(start->images[i]) - prep.aligned.row(start->from[i]);
+    if (start->reach[i] <= copied_edges) continue;  // near the rim: the copied image stays the first pull
     const Eigen::RowVector3d place = prep.aligned.row(v) + start->shift.row(v);
     Eigen::Index nearest = 0;
     double squared = 0;
@@ -508,7 +514,7 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
   Start start = start_of(source, map, options.fill_start && enough);
   const std::unique_ptr<Prepared> prep =
       options.enabled && options.iterations > 0 && enough ? prepare(source, target, start.images) : nullptr;
-  if (prep) place_filled(*prep, map, &start);
+  if (prep) place_filled(*prep, map, options.fill_copied_edges, &start);
   if (!prep) {
     NonrigidIcpResult unchanged;
     unchanged.map = map;

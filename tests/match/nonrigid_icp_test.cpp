@@ -196,9 +196,14 @@ TEST(NonrigidIcp, AnUnmatchedArmsEndFilledInFromItsArmLandsInPlace) {
   EXPECT_LT(end_error(filled), 1.0);
   EXPECT_GT(end_error(bare), 3.0);
   EXPECT_LT(filled.energy, 0.8 * bare.energy);
+  // The copied images kept as the first pulls within 8 edges of the rim (fill_copied_edges, measured
+  // on the data and not the default; NOTES.md section 72): the end comes back to 0.09 edges.
+  const NonrigidIcpResult near_copied = nonrigid_icp(source, target, map, {.fill_copied_edges = 8});
+  EXPECT_LT(end_error(near_copied), 0.3);
+  EXPECT_LT(end_error(near_copied), 0.5 * end_error(filled));
   std::vector<int> truth(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
-  for (const NonrigidIcpResult* r : {&filled, &bare}) {
+  for (const NonrigidIcpResult* r : {&filled, &bare, &near_copied}) {
     for (int v = 0; v < n; ++v) EXPECT_EQ(r->map[static_cast<std::size_t>(v)] < 0, map[static_cast<std::size_t>(v)] < 0) << "vertex " << v;
     EXPECT_LT(mean_error(target, r->map, truth), 0.05);  // the matched vertices stay (nearly all exactly) at the truth
   }

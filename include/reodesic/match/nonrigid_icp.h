@@ -69,6 +69,17 @@ struct NonrigidIcpOptions {
   // section 71). Also measured and not kept: the displacements interpolated harmonically over the
   // unmatched part instead of copied (no better on the figure, 3.31 / 7.50 on the two ablation rows).
   bool fill_start = true;
+  // With fill_start: a filled-in vertex within this many source mean edge lengths of the matched
+  // vertex it took its image from (along the source's edges) keeps that copied image as its first
+  // pull; one farther out is pulled from its shifted place as above. Near the rim the copied image is
+  // close to the truth, and it draws a small bent tip round the bend, where the tip's shifted place
+  // lies off the arm. On the figure at 8 the arm's end of 14 % unmatched lands 0.09 edges off (0.61
+  // at 0), and 23 of 27 planes end at or below the better of the two pulls. On the data it moves
+  // nothing beyond the noise (session 38, 8 against 0, NOTES.md section 72): SHREC'19 2.586 -> 2.577,
+  // TOPKIDS 10.719 -> 10.735, the three tunnel draws 2.709 -> 2.721 (seed 2's 007->008 4.09 -> 4.51),
+  // lion-cat 1.940 -> 1.887, SCAPE, FAUST, TOSCA level; the paper's dense map on SCAPE 3.259 -> 3.275.
+  // So the default stays 0: every filled-in vertex pulled from its shifted place.
+  double fill_copied_edges = 0;
   // > 0: every 20 iterations each source edge's weight falls with its strain |(X_v - X_u) - R (P_v -
   // P_u)| / |P_v - P_u| as 1 / (1 + (strain / robust_strain)^2). The matcher sets it where the
   // topology differs (MatchOptions::nonrigid_robust_strain_under_noise); on SCAPE's five hardest
