@@ -270,7 +270,7 @@ void cut_along(HandleCut& h, const std::vector<int>& cycle, const std::vector<st
 }  // namespace
 
 HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& options,
-                      const std::function<bool(const Mesh&)>& accept) {
+                      const std::function<bool(const Mesh&)>& accept, const std::function<double(const Mesh&)>& score) {
   HandleCut out;
   out.mesh = mesh;
   out.original.resize(static_cast<std::size_t>(mesh.num_vertices()));
@@ -296,16 +296,33 @@ HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& optio
     std::vector<std::size_t> order(found.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return found[a].length < found[b].length; });
+    // The candidates: the shortest cycle whose sides close up and, with a score, the next shortest
+    // that lie elsewhere (HandleCutOptions::candidates); each is cut, and the lowest score wins.
+    const int wanted = score ? std::max(1, options.candidates) : 1;
     std::optional<HandleCut> next;
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::RowVector3d> centroids;
     for (std::size_t k : order) {
       const Cycle& c = found[k];
-      if (c.vertices.empty()) break;
+      if (c.vertices.empty() || static_cast<int>(centroids.size()) >= wanted) break;
+      Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+      for (int v : c.vertices) centroid += out.mesh.V.row(v);
+      centroid /= static_cast<double>(c.vertices.size());
+      if (std::any_of(centroids.begin(), centroids.end(), [&](const Eigen::RowVector3d& other) {
+            return (other - centroid).norm() < options.candidate_apart_edges * edge;
+          }))
+        continue;  // the same loop again, from another base point
       const std::vector<std::vector<int>> side = one_side(out.mesh, s, c.vertices);
       if (side.empty()) continue;
-      next = out;
-      cut_along(*next, c.vertices, side, edge, options);
-      next->loop_lengths.push_back(c.length / edge);
-      break;
+      centroids.push_back(centroid);
+      HandleCut candidate = out;
+      cut_along(candidate, c.vertices, side, edge, options);
+      candidate.loop_lengths.push_back(c.length / edge);
+      const double value = wanted > 1 ? score(candidate.mesh) : 0.0;
+      if (!next || value < best) {
+        best = value;
+        next = std::move(candidate);
+      }
     }
     // The rounds stop at the first cut that is not taken: the next shortest loop is no better a handle.
     if (!next || (accept && !accept(next->mesh))) break;

@@ -1017,16 +1017,39 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   const auto t0 = Clock::now();
   // The cuts are kept when they bring the noisy shape's spectrum, which an isometry keeps, near the
   // other shape's (unit_area_eigenvalues, handles.h): then the handles were what set the two apart.
-  HandleCut cut = cut_handles(noisy, excess, options.handle_cut);
+  // The test is made on the shortest loops' cuts.
+  const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
+  auto distance = [&](const Mesh& m) {
+    return spectral_distance(unit_area_eigenvalues(m, options.handle_spectral_eigenvalues), clean);
+  };
+  HandleCutOptions shortest = options.handle_cut;
+  shortest.candidates = 1;
+  HandleCut cut = cut_handles(noisy, excess, shortest);
   std::vector<double> spectral;  // the distance before and after the cuts (none without a cut)
-  if (!cut.loop_lengths.empty()) {
-    const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
-    spectral = {spectral_distance(unit_area_eigenvalues(noisy, options.handle_spectral_eigenvalues), clean),
-                spectral_distance(unit_area_eigenvalues(cut.mesh, options.handle_spectral_eigenvalues), clean)};
+  if (!cut.loop_lengths.empty()) spectral = {distance(noisy), distance(cut.mesh)};
+  auto passes = [&](double after) {
+    return options.handle_spectral_gain <= 0 ||
+           (after <= options.handle_spectral_distance && after <= (1 - options.handle_spectral_gain) * spectral[0]);
+  };
+  const bool kept = !spectral.empty() && passes(spectral[1]);
+  // Where they are kept, several candidate loops a round (HandleCutOptions::candidates), the cut whose
+  // spectrum is nearest the other shape's taken each round: the shortest loop of a handle can be a
+  // limb's rather than its tube's (NOTES.md section 73). The candidates' cuts replace the shortest
+  // loops' when they pass the same test and end no farther. Made on the candidates alone, the test
+  // passed cuts of TOPKIDS's glue that it refuses now (kid01 4.90 -> 63.1 with three candidates).
+  double shortest_spectral = -1;
+  if (kept && options.handle_cut.candidates > 1) {
+    HandleCut chosen = cut_handles(noisy, excess, options.handle_cut, {}, distance);
+    const double after = chosen.loop_lengths.size() == cut.loop_lengths.size() ? distance(chosen.mesh)
+                                                                                 : std::numeric_limits<double>::infinity();
+    const bool same = chosen.mesh.F.rows() == cut.mesh.F.rows() && chosen.mesh.V.rows() == cut.mesh.V.rows() &&
+                      chosen.mesh.F == cut.mesh.F && chosen.mesh.V == cut.mesh.V;
+    if (passes(after) && after <= spectral[1] && !same) {
+      shortest_spectral = spectral[1];
+      spectral[1] = after;
+      cut = std::move(chosen);
+    }
   }
-  const bool kept = !spectral.empty() &&
-                    (options.handle_spectral_gain <= 0 ||
-                     (spectral[1] <= options.handle_spectral_distance && spectral[1] <= (1 - options.handle_spectral_gain) * spectral[0]));
   const double seconds = since(t0);
   if (options.progress)
     options.progress(spectral.empty()
@@ -1035,7 +1058,11 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
                          : fmt::format("handles: {} of {} cut off {} (loops of {:.1f} mean edges){}, spectral distance {:.3f} -> {:.3f}{} ({:.2f} s)",
                                        cut.loop_lengths.size(), excess, source_side ? options.source_name : options.target_name,
                                        fmt::join(cut.loop_lengths, ", "), options.handle_cut.cap ? ", capped" : "", spectral[0],
-                                       spectral[1], kept ? "" : ": not kept, the shapes stay as they are", seconds));
+                                       spectral[1],
+                                       !kept                    ? ": not kept, the shapes stay as they are"
+                                       : shortest_spectral >= 0 ? fmt::format(" (the shortest loops' {:.3f})", shortest_spectral)
+                                                                : std::string(),
+                                       seconds));
   if (!kept) {
     MatchResult r = match_welded(source, target, options, &info_s, &info_t);
     r.handle_spectral = spectral;
@@ -1070,6 +1097,7 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   r.handles_side = source_side ? 1 : -1;
   r.handle_loops = cut.loop_lengths;
   r.handle_spectral = spectral;
+  r.handle_shortest_spectral = shortest_spectral;
   r.times.handles = seconds;
   r.times.total += seconds;
   return r;
@@ -1298,7 +1326,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                                                      {"won", r.rival_won}};
   j["handles"] = {{"cut_side", r.handles_side > 0 ? "source" : r.handles_side < 0 ? "target" : "none"},
                   {"loop_lengths_edges", r.handle_loops},
-                  {"spectral_distance", r.handle_spectral}};
+                  {"spectral_distance", r.handle_spectral},
+                  {"spectral_distance_shortest_loops", r.handle_shortest_spectral}};
   j["times"] = {{"handles", r.times.handles}, {"laplacian", r.times.laplacian}, {"eigen", r.times.eigen},   {"sampling", r.times.sampling},
                 {"brute_force", r.times.brute},   {"sparse", r.times.sparse}, {"refine", r.times.refine},
                 {"selection", r.times.selection}, {"fine_anchors", r.times.fine}, {"dense", r.times.dense}, {"nonrigid", r.times.nonrigid},

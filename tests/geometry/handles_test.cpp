@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <set>
 
@@ -13,6 +14,7 @@
 #include "reodesic/core/parallel.h"
 #include "reodesic/geodesic/dijkstra.h"
 #include "reodesic/geodesic/edge_graph.h"
+#include "reodesic/io/mesh_io.h"
 #include "reodesic/noise/perturb.h"
 #include "reodesic/shapes/procedural.h"
 
@@ -150,6 +152,78 @@ TEST(HandleCut, ALoopRoundALimbLeavesTheSpectrumFarFromTheCleanShapes) {
   EXPECT_LT(after_one, 0.7 * before);
   EXPECT_GT(after_two, after_one);
   EXPECT_GT(after_two, 0.1);
+}
+
+// Several candidate loops a round, the one whose cut brings the spectrum nearest the clean figure's
+// taken (HandleCutOptions::candidates): with seed 4 the shortest second loop runs round a limb and
+// leaves a tube in place (16 of its 240 vertices still used, spectral distance 0.142); of three
+// candidates the spectrum takes the tube's (0.025, the tubes gone) and the shortcuts go with it.
+TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
+  const Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
+  const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
+  const std::vector<double> clean = unit_area_eigenvalues(in);
+  auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
+  auto tube_vertices_used = [&](const HandleCut& cut) {
+    std::set<int> used;
+    for (int f = 0; f < cut.mesh.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) used.insert(cut.mesh.F(f, c));
+    int count = 0;
+    for (int v = in.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
+    return count;
+  };
+  HandleCutOptions one, three;
+  one.candidates = 1;
+  three.candidates = 3;
+  const HandleCut shortest = cut_handles(noisy.mesh, 2, one, {}, score), chosen = cut_handles(noisy.mesh, 2, three, {}, score);
+  ASSERT_EQ(shortest.loop_lengths.size(), 2u);
+  ASSERT_EQ(chosen.loop_lengths.size(), 2u);
+  EXPECT_GT(score(shortest.mesh), 0.1);
+  EXPECT_GT(tube_vertices_used(shortest), 0);
+  EXPECT_LT(score(chosen.mesh), 0.05);
+  EXPECT_EQ(tube_vertices_used(chosen), 0);
+  const MeshInfo info = mesh_info(chosen.mesh);
+  EXPECT_EQ(info.genus, 0);
+  EXPECT_EQ(info.boundary_edges, 0);
+  EXPECT_EQ(info.non_manifold_edges, 0);
+  expect_input_kept(noisy.mesh, chosen);
+  // Without a score the candidates are not tried: the shortest loop, as with one.
+  const HandleCut unscored = cut_handles(noisy.mesh, 2, three);
+  EXPECT_EQ(unscored.loop_lengths, shortest.loop_lengths);
+  EXPECT_TRUE(unscored.mesh.F == shortest.mesh.F);
+}
+
+// The same on real data: SCAPE mesh004 with the tunnels' seed 1 (the bench's --perturb), whose second
+// tunnel joins the right hand to the left upper arm. In the second round the shortest loop runs round
+// the right forearm (10.3 edges), and cut there the hand hangs from the other arm by the tube (136 of
+// the 542 tube vertices still used, spectral distance 0.102; SCAPE 004->005 5.58, 004->009 6.35). Of
+// three candidates a round the spectrum, against mesh005's, takes loops round the tubes and their
+// mouths (14.3, 14.5, 15.2 edges; 3 tube vertices used, 0.034; NOTES.md section 73).
+TEST(HandleCut, RealTunnelledScapeShapeIsCutRoundItsTubesNotItsForearm) {
+  const std::filesystem::path file = std::filesystem::path(REODESIC_DATA_DIR) / "scape" / "meshes";
+  if (!std::filesystem::exists(file / "mesh004.off") || !std::filesystem::exists(file / "mesh005.off"))
+    GTEST_SKIP() << "no ../shared/data/scape";
+  const Mesh in = read_mesh(file / "mesh004.off");
+  const PerturbResult noisy = perturb(in, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
+  const std::vector<double> clean = unit_area_eigenvalues(read_mesh(file / "mesh005.off"));
+  auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
+  auto tube_vertices_used = [&](const HandleCut& cut) {
+    std::set<int> used;
+    for (int f = 0; f < cut.mesh.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) used.insert(cut.mesh.F(f, c));
+    int count = 0;
+    for (int v = in.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
+    return count;
+  };
+  HandleCutOptions one, three;
+  one.candidates = 1;
+  three.candidates = 3;
+  const HandleCut shortest = cut_handles(noisy.mesh, 3, one, {}, score), chosen = cut_handles(noisy.mesh, 3, three, {}, score);
+  ASSERT_EQ(chosen.loop_lengths.size(), 3u);
+  EXPECT_GT(tube_vertices_used(shortest), 100);
+  EXPECT_GT(score(shortest.mesh), 0.08);
+  EXPECT_LT(tube_vertices_used(chosen), 20);
+  EXPECT_LT(score(chosen.mesh), 0.05);
+  EXPECT_EQ(mesh_info(chosen.mesh).genus, mesh_info(in).genus);  // SCAPE's own 0.5 (chi 1: one non-manifold vertex)
 }
 
 TEST(HandleCut, SameCutForAnyThreadCount) {

@@ -1169,15 +1169,19 @@ TEST(Matcher, RealTunnelledScapeSourceNeedsTheTubesPassedOver) {
 }
 
 // SCAPE mesh003 with three tunnels (seed 3) against mesh004 (NOTES.md section 68). After stage 0's
-// cuts the selection's winner swaps the head and the raised hand (D_grd 23.2); the runner-up class,
-// 0.91 edges higher in key, is right. Both are finished through stage 6, whose final objective
-// (1.05e-5 against 1.26e-5 per vertex) names the runner-up (2.98).
+// cuts along the shortest loops the selection's winner swaps the head and the raised hand (D_grd
+// 23.2); the runner-up class, 0.91 edges higher in key, is right. Both are finished through stage 6,
+// whose final objective (1.05e-5 against 1.26e-5 per vertex) names the runner-up (2.98). (With the
+// default's candidate loops, session 38, the cuts differ, the winner is right at once and its rival
+// stops: 2.32. The shortest loops keep the case the last word is tested on.)
 TEST(Matcher, RealTunnelledScapePairStageSixHasTheLastWord) {
   auto p = real_pair("scape", "mesh003", "mesh004", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/scape";
   const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=3,gap=40,ratio=2.5"));
   const auto truth = compose_truth(noisy.truth, p->truth);
-  const MatchResult r = match(noisy.mesh, p->target, {});
+  MatchOptions shortest;
+  shortest.handle_cut.candidates = 1;
+  const MatchResult r = match(noisy.mesh, p->target, shortest);
   ASSERT_FALSE(r.rival_what.empty());
   EXPECT_GT(r.rival_key_gap, 0.0);
   EXPECT_LT(r.rival_key_gap, MatchOptions{}.rival_gap);
@@ -1200,6 +1204,23 @@ TEST(Matcher, RealTunnelledScapePairStageSixHasTheLastWord) {
   EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 5.0);
   const auto report = match_report(r, {});
   EXPECT_EQ(report.at("rival").at("won"), true);
+}
+
+// SCAPE mesh004 with three tunnels (seed 1) against mesh005. Along the shortest loops stage 0 cut the
+// right forearm instead of the tube that joins the hand to the left upper arm, and the hand was
+// matched onto that arm (D_grd 5.58, 432 vertices 65 edges off). The default's candidate loops cut the
+// tubes (the spectral distance 0.102 -> 0.034, against mesh005's; NOTES.md section 73): 2.59.
+TEST(Matcher, RealTunnelledScapePairIsCutRoundItsTubesNotItsForearm) {
+  auto p = real_pair("scape", "mesh004", "mesh005", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  EXPECT_EQ(r.handles_side, 1);
+  ASSERT_EQ(r.handle_spectral.size(), 2u);
+  EXPECT_GT(r.handle_shortest_spectral, 0.08);  // the shortest loops' cuts, replaced
+  EXPECT_LT(r.handle_spectral[1], 0.05);
+  EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 3.5);
 }
 
 // FAUST tr_reg_003 -> tr_reg_014: the selection's runner-up is finished too and loses, its stage 6

@@ -36,6 +36,15 @@ struct HandleCutOptions {
   bool remove_stumps = true;
   double stump_growth = 2.0;
   double stump_max_edges = 60.0;
+  // Loops tried per round (with a `score`, cut_handles below): the shortest loop and the next shortest
+  // ones that lie elsewhere (their centroids at least candidate_apart_edges mean edges from each
+  // other's), each cut in turn, and the cut with the lowest score taken. The shortest loop of a handle
+  // need not be its tube: where a tunnel joins a hand to the other arm, the forearm is a loop of the
+  // same handle, 10.3 edges round against the tube's 12 (SCAPE mesh004, tunnels seed 1), and cutting
+  // it leaves the hand hanging from the other arm (NOTES.md section 73). SCAPE with 3 tunnels, three
+  // draws: 2.709 -> 2.294 at 4 (2.99 at 3: one pair wrong). 1: the shortest loop alone.
+  int candidates = 4;
+  double candidate_apart_edges = 4.0;
 };
 
 struct HandleCut {
@@ -51,9 +60,11 @@ struct HandleCut {
 
 // Cuts up to `count` handles, one a round: the round's cut shape (cut, stumps removed, capped) is kept
 // when `accept` takes it (empty: always), and the rounds stop at the first it refuses or when no cycle
-// qualifies. Deterministic for any thread count.
+// qualifies. With `score` and options.candidates > 1, each round cuts each candidate loop and keeps
+// the cut shape with the lowest score (the first of equals). Deterministic for any thread count.
 HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& options = {},
-                      const std::function<bool(const Mesh&)>& accept = {});
+                      const std::function<bool(const Mesh&)>& accept = {},
+                      const std::function<double(const Mesh&)>& score = {});
 
 // The matcher's test of the cuts (not in the paper): the Laplacian spectrum is an isometry invariant,
 // so cuts that remove the noise's shortcuts bring the noisy shape's first eigenvalues (at unit area)

@@ -417,6 +417,9 @@ struct MatchResult {
   int handles_side = 0;                 // stage 0: +1 / -1 the source's / target's handles were cut; 0: none
   std::vector<double> handle_loops;     // stage 0: each cut loop's length, in that shape's mean edge lengths
   std::vector<double> handle_spectral;  // stage 0: the spectral distance before and after the cuts (kept or not; empty if none was cut)
+  // Stage 0 with candidate loops (HandleCutOptions::candidates): the distance after the shortest loops'
+  // cuts, which decided that the shape is cut, when the candidates' cuts replaced them; else -1.
+  double handle_shortest_spectral = -1;
   int shortcut_side = 0;                // +1 / -1: the source / target taken as noisy, shortcut stages run; 0: not
   DenseResult dense;                    // stage 4.7's dense map (before stage 6) and its statistics
   int nonrigid_moved = 0;               // stage 6: matched vertices whose image it changed
