@@ -299,12 +299,12 @@ HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& optio
     // The candidates: the shortest cycle whose sides close up and, with a score, the next shortest
     // that lie elsewhere (HandleCutOptions::candidates); each is cut, and the lowest score wins.
     const int wanted = score ? std::max(1, options.candidates) : 1;
-    std::optional<HandleCut> next;
-    double best = std::numeric_limits<double>::infinity();
+    std::vector<std::size_t> picked;
+    std::vector<std::vector<std::vector<int>>> sides;
     std::vector<Eigen::RowVector3d> centroids;
     for (std::size_t k : order) {
       const Cycle& c = found[k];
-      if (c.vertices.empty() || static_cast<int>(centroids.size()) >= wanted) break;
+      if (c.vertices.empty() || static_cast<int>(picked.size()) >= wanted) break;
       Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
       for (int v : c.vertices) centroid += out.mesh.V.row(v);
       centroid /= static_cast<double>(c.vertices.size());
@@ -312,18 +312,25 @@ HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& optio
             return (other - centroid).norm() < options.candidate_apart_edges * edge;
           }))
         continue;  // the same loop again, from another base point
-      const std::vector<std::vector<int>> side = one_side(out.mesh, s, c.vertices);
+      std::vector<std::vector<int>> side = one_side(out.mesh, s, c.vertices);
       if (side.empty()) continue;
+      picked.push_back(k);
+      sides.push_back(std::move(side));
       centroids.push_back(centroid);
-      HandleCut candidate = out;
-      cut_along(candidate, c.vertices, side, edge, options);
-      candidate.loop_lengths.push_back(c.length / edge);
-      const double value = wanted > 1 ? score(candidate.mesh) : 0.0;
-      if (!next || value < best) {
-        best = value;
-        next = std::move(candidate);
-      }
     }
+    // Each candidate cut and scored on its own (in parallel; the first of equal scores wins).
+    std::vector<HandleCut> cuts(picked.size());
+    std::vector<double> values(picked.size(), 0.0);
+    tbb::parallel_for(std::size_t{0}, picked.size(), [&](std::size_t i) {
+      const Cycle& c = found[picked[i]];
+      cuts[i] = out;
+      cut_along(cuts[i], c.vertices, sides[i], edge, options);
+      cuts[i].loop_lengths.push_back(c.length / edge);
+      if (picked.size() > 1) values[i] = score(cuts[i].mesh);
+    });
+    std::optional<HandleCut> next;
+    if (!picked.empty())
+      next = std::move(cuts[static_cast<std::size_t>(std::min_element(values.begin(), values.end()) - values.begin())]);
     // The rounds stop at the first cut that is not taken: the next shortest loop is no better a handle.
     if (!next || (accept && !accept(next->mesh))) break;
     out = std::move(*next);
