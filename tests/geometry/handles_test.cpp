@@ -50,6 +50,16 @@ void expect_input_kept(const Mesh& in, const HandleCut& cut) {
   }
 }
 
+// How many of the tube vertices a perturbation appended (after the clean shape's) a cut shape still uses.
+int tube_vertices_used(const HandleCut& cut, const Mesh& clean, const PerturbResult& noisy) {
+  std::set<int> used;
+  for (int f = 0; f < cut.mesh.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) used.insert(cut.mesh.F(f, c));
+  int count = 0;
+  for (int v = clean.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
+  return count;
+}
+
 TEST(HandleCut, TorusIsCutRoundItsTubeAndClosedToASphere) {
   const double R = 3, r = 1;
   const Mesh in = torus(R, r, 96, 32);
@@ -163,14 +173,6 @@ TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
   const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
   const std::vector<double> clean = unit_area_eigenvalues(in);
   auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
-  auto tube_vertices_used = [&](const HandleCut& cut) {
-    std::set<int> used;
-    for (int f = 0; f < cut.mesh.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) used.insert(cut.mesh.F(f, c));
-    int count = 0;
-    for (int v = in.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
-    return count;
-  };
   HandleCutOptions one, three;
   one.candidates = 1;
   three.candidates = 3;
@@ -178,9 +180,9 @@ TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
   ASSERT_EQ(shortest.loop_lengths.size(), 2u);
   ASSERT_EQ(chosen.loop_lengths.size(), 2u);
   EXPECT_GT(score(shortest.mesh), 0.1);
-  EXPECT_GT(tube_vertices_used(shortest), 0);
+  EXPECT_GT(tube_vertices_used(shortest, in, noisy), 0);
   EXPECT_LT(score(chosen.mesh), 0.05);
-  EXPECT_EQ(tube_vertices_used(chosen), 0);
+  EXPECT_EQ(tube_vertices_used(chosen, in, noisy), 0);
   const MeshInfo info = mesh_info(chosen.mesh);
   EXPECT_EQ(info.genus, 0);
   EXPECT_EQ(info.boundary_edges, 0);
@@ -206,22 +208,14 @@ TEST(HandleCut, RealTunnelledScapeShapeIsCutRoundItsTubesNotItsForearm) {
   const PerturbResult noisy = perturb(in, parse_perturb_spec("tunnels=3,seed=1,gap=40,ratio=2.5"));
   const std::vector<double> clean = unit_area_eigenvalues(read_mesh(file / "mesh005.off"));
   auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
-  auto tube_vertices_used = [&](const HandleCut& cut) {
-    std::set<int> used;
-    for (int f = 0; f < cut.mesh.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) used.insert(cut.mesh.F(f, c));
-    int count = 0;
-    for (int v = in.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
-    return count;
-  };
   HandleCutOptions one, three;
   one.candidates = 1;
   three.candidates = 3;
   const HandleCut shortest = cut_handles(noisy.mesh, 3, one, {}, score), chosen = cut_handles(noisy.mesh, 3, three, {}, score);
   ASSERT_EQ(chosen.loop_lengths.size(), 3u);
-  EXPECT_GT(tube_vertices_used(shortest), 100);
+  EXPECT_GT(tube_vertices_used(shortest, in, noisy), 100);
   EXPECT_GT(score(shortest.mesh), 0.08);
-  EXPECT_LT(tube_vertices_used(chosen), 20);
+  EXPECT_LT(tube_vertices_used(chosen, in, noisy), 20);
   EXPECT_LT(score(chosen.mesh), 0.05);
   EXPECT_EQ(mesh_info(chosen.mesh).genus, mesh_info(in).genus);  // SCAPE's own 0.5 (chi 1: one non-manifold vertex)
 }
