@@ -41,8 +41,11 @@ struct HandleCutOptions {
   // other's), each cut in turn, and the cut with the lowest score taken. The shortest loop of a handle
   // need not be its tube: where a tunnel joins a hand to the other arm, the forearm is a loop of the
   // same handle, 10.3 edges round against the tube's 12 (SCAPE mesh004, tunnels seed 1), and cutting
-  // it leaves the hand hanging from the other arm (NOTES.md section 73). SCAPE with 3 tunnels, three
-  // draws: 2.709 -> 2.294 at 4 (2.99 at 3: one pair wrong). 1: the shortest loop alone.
+  // it leaves the hand hanging from the other arm (NOTES.md section 73). The matcher tries them only
+  // where the shortest loops' cuts pass its spectral test, and takes their cut only if it passes too
+  // and ends no farther: SCAPE with 3 tunnels, three draws, 2.709 -> 2.336 at 4, all 35 pairs right
+  // (taken whenever they pass, 2.294 at 4 and 2.99 at 3, with one pair wrong, and TOPKIDS kid01 4.90
+  // -> 63.1: the glue's cuts then pass). 1: the shortest loop alone.
   int candidates = 4;
   double candidate_apart_edges = 4.0;
 };
