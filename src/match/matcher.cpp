@@ -1018,15 +1018,18 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   // The cuts are kept when they bring the noisy shape's spectrum, which an isometry keeps, near the
   // other shape's (unit_area_eigenvalues, handles.h): then the handles were what set the two apart.
   // The test is made on the shortest loops' cuts.
-  const std::vector<double> clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
-  auto distance = [&](const Mesh& m) {
-    return spectral_distance(unit_area_eigenvalues(m, options.handle_spectral_eigenvalues), clean);
-  };
   HandleCutOptions shortest = options.handle_cut;
   shortest.candidates = 1;
   HandleCut cut = cut_handles(noisy, excess, shortest);
+  std::vector<double> clean;  // the other shape's spectrum, once there is a cut to test
+  auto distance = [&](const Mesh& m) {
+    return spectral_distance(unit_area_eigenvalues(m, options.handle_spectral_eigenvalues), clean);
+  };
   std::vector<double> spectral;  // the distance before and after the cuts (none without a cut)
-  if (!cut.loop_lengths.empty()) spectral = {distance(noisy), distance(cut.mesh)};
+  if (!cut.loop_lengths.empty()) {
+    clean = unit_area_eigenvalues(source_side ? target : source, options.handle_spectral_eigenvalues);
+    spectral = {distance(noisy), distance(cut.mesh)};
+  }
   auto passes = [&](double after) {
     return options.handle_spectral_gain <= 0 ||
            (after <= options.handle_spectral_distance && after <= (1 - options.handle_spectral_gain) * spectral[0]);
