@@ -17,7 +17,7 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
-# Boost.Heap only (header-only): the Dijkstra frontier.
+# Boost headers only: Boost.Heap for the Dijkstra frontier, Boost.Sort (spreadsort) for the edge graph and stage 0.
 find_package(Boost 1.74 REQUIRED)
 # Spectra is header-only; Debian ships its CMake config.
 find_package(Spectra REQUIRED)

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <numeric>
 
+#include <boost/sort/spreadsort/integer_sort.hpp>
+
 #include "reodesic/core/errors.h"
 
 namespace reodesic {
@@ -25,7 +27,7 @@ EdgeGraph build_edge_graph(const Mesh& mesh) {
 
   // Directed half-edges (a, b) packed as one 64-bit key, sorted, deduplicated: the sorted order is
   // exactly the CSR order (by source, then by neighbour), and duplicates from shared or non-manifold
-  // edges collapse to one.
+  // edges collapse to one. A radix sort (spreadsort): stage 0 builds the graph of each cut shape.
   std::vector<std::uint64_t> keys;
   keys.reserve(static_cast<std::size_t>(mesh.num_faces()) * 6);
   for (int f = 0; f < mesh.num_faces(); ++f)
@@ -36,7 +38,7 @@ EdgeGraph build_edge_graph(const Mesh& mesh) {
       keys.push_back((a << 32) | b);
       keys.push_back((b << 32) | a);
     }
-  std::sort(keys.begin(), keys.end());
+  boost::sort::spreadsort::integer_sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 
   EdgeGraph g;

@@ -1020,7 +1020,8 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   // The test is made on the shortest loops' cuts.
   HandleCutOptions shortest = options.handle_cut;
   shortest.candidates = 1;
-  HandleCut cut = cut_handles(noisy, excess, shortest);
+  HandleCutCache searched;  // the candidates' call reuses the rounds where it cuts the same shapes
+  HandleCut cut = cut_handles(noisy, excess, shortest, {}, {}, &searched);
   std::vector<double> clean;  // the other shape's spectrum, once there is a cut to test
   auto distance = [&](const Mesh& m) {
     return spectral_distance(unit_area_eigenvalues(m, options.handle_spectral_eigenvalues), clean);
@@ -1042,7 +1043,7 @@ MatchResult match_cut(const Mesh& source, const Mesh& target, const MatchOptions
   // passed cuts of TOPKIDS's glue that it refuses now (kid01 4.90 -> 63.1 with three candidates).
   double shortest_spectral = -1;
   if (kept && options.handle_cut.candidates > 1) {
-    HandleCut chosen = cut_handles(noisy, excess, options.handle_cut, {}, distance);
+    HandleCut chosen = cut_handles(noisy, excess, options.handle_cut, {}, distance, &searched);
     const double after = chosen.loop_lengths.size() == cut.loop_lengths.size() ? distance(chosen.mesh)
                                                                                  : std::numeric_limits<double>::infinity();
     const bool same = chosen.mesh.F.rows() == cut.mesh.F.rows() && chosen.mesh.V.rows() == cut.mesh.V.rows() &&

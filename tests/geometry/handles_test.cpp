@@ -194,6 +194,36 @@ TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
   EXPECT_TRUE(unscored.mesh.F == shortest.mesh.F);
 }
 
+// The matcher cuts the shortest loops, then the candidates, on the same shape (match_cut). With a
+// HandleCutCache the second call takes the first's search of every shape it also cuts: the first
+// round's always, the rest while both took the same loops. The cuts are those of calls without it.
+TEST(HandleCut, ACacheGivesTheSameCutsAndSearchesEachShapeOnce) {
+  const Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
+  const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
+  const std::vector<double> clean = unit_area_eigenvalues(in);
+  auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
+  HandleCutOptions one, three;
+  one.candidates = 1;
+  three.candidates = 3;
+  HandleCutCache cache;
+  const HandleCut shortest = cut_handles(noisy.mesh, 2, one, {}, {}, &cache);
+  ASSERT_EQ(cache.rounds.size(), 2u);  // the noisy shape, and the shape after the first cut
+  const HandleCut chosen = cut_handles(noisy.mesh, 2, three, {}, score, &cache);
+  EXPECT_LE(cache.rounds.size(), 3u);  // the noisy shape searched once
+  const std::size_t searched = cache.rounds.size();
+  const HandleCut again = cut_handles(noisy.mesh, 2, three, {}, score, &cache);
+  EXPECT_EQ(cache.rounds.size(), searched);  // every shape of the same call already searched
+  for (const auto& [with, without] : {std::pair{&shortest, cut_handles(noisy.mesh, 2, one)},
+                                      std::pair{&chosen, cut_handles(noisy.mesh, 2, three, {}, score)},
+                                      std::pair{&again, cut_handles(noisy.mesh, 2, three, {}, score)}}) {
+    EXPECT_TRUE(with->mesh.V == without.mesh.V);
+    EXPECT_TRUE(with->mesh.F == without.mesh.F);
+    EXPECT_EQ(with->original, without.original);
+    EXPECT_EQ(with->loop_lengths, without.loop_lengths);
+  }
+  EXPECT_FALSE(chosen.mesh.F.rows() == shortest.mesh.F.rows() && chosen.mesh.F == shortest.mesh.F);  // the two differ
+}
+
 // The same on real data: SCAPE mesh004 with the tunnels' seed 1 (the bench's --perturb), whose second
 // tunnel joins the right hand to the left upper arm. In the second round the shortest loop runs round
 // the right forearm (10.3 edges), and cut there the hand hangs from the other arm by the tube (136 of

@@ -21,6 +21,7 @@
 // wrong where a limb is as thin as a tube; the matcher keeps them only when the spectrum agrees
 // (unit_area_eigenvalues below; NOTES.md section 63).
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "reodesic/core/mesh.h"
@@ -61,13 +62,27 @@ struct HandleCut {
   std::vector<double> loop_lengths;  // each cut's cycle, in the input's mean edge lengths, in cut order
 };
 
+// What one cut_handles call searched and cut, for a later call on the same mesh with the same options
+// (but `candidates`) to reuse: the base points, and per round the shape searched, its cycles and the
+// cuts made of them. A later round whose shape is one searched before (the same vertices and faces)
+// takes that round's cycles and cuts instead of searching again, so the same answer comes sooner. The
+// matcher cuts the shortest loops first and then, where it keeps their cuts, the candidates
+// (HandleCutOptions::candidates): the two agree up to the first round where a candidate wins.
+struct HandleCutCache {
+  struct Round;  // handles.cpp
+  std::vector<int> bases;
+  std::vector<std::shared_ptr<Round>> rounds;
+};
+
 // Cuts up to `count` handles, one a round: the round's cut shape (cut, stumps removed, capped) is kept
 // when `accept` takes it (empty: always), and the rounds stop at the first it refuses or when no cycle
 // qualifies. With `score` and options.candidates > 1, each round cuts each candidate loop and keeps
-// the cut shape with the lowest score (the first of equals). Deterministic for any thread count.
+// the cut shape with the lowest score (the first of equals). With `cache`, what an earlier call on the
+// same mesh and options left there is reused, and this call's searches are added. Deterministic for
+// any thread count, and the same with or without a cache.
 HandleCut cut_handles(const Mesh& mesh, int count, const HandleCutOptions& options = {},
                       const std::function<bool(const Mesh&)>& accept = {},
-                      const std::function<double(const Mesh&)>& score = {});
+                      const std::function<double(const Mesh&)>& score = {}, HandleCutCache* cache = nullptr);
 
 // The matcher's test of the cuts (not in the paper): the Laplacian spectrum is an isometry invariant,
 // so cuts that remove the noise's shortcuts bring the noisy shape's first eigenvalues (at unit area)
