@@ -1223,6 +1223,26 @@ TEST(Matcher, RealTunnelledScapePairIsCutRoundItsTubesNotItsForearm) {
   EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 3.5);
 }
 
+// SCAPE mesh002 with three tunnels (seed 3) against mesh007, the pair whose clean shapes lie farthest
+// apart spectrally (0.084). Cut along the shortest loops, round the tubes, the noisy shape comes from
+// 0.124 to 0.088, only 29 % nearer, and at session 38's gain of 0.3 stage 0 refused the cuts and the
+// pair was matched with its tunnels (5.85). At 0.25 they are kept and the candidates' cuts taken
+// (0.085; MatchOptions::handle_spectral_gain, NOTES.md section 74): 4.39.
+TEST(Matcher, RealTunnelledScapePairFarApartCleanKeepsItsCuts) {
+  auto p = real_pair("scape", "mesh002", "mesh007", ".off");
+  if (!p) GTEST_SKIP() << "no ../shared/data/scape";
+  const PerturbResult noisy = perturb(p->source, parse_perturb_spec("tunnels=3,seed=3,gap=40,ratio=2.5"));
+  const auto truth = compose_truth(noisy.truth, p->truth);
+  const MatchResult r = match(noisy.mesh, p->target, {});
+  EXPECT_EQ(r.handles_side, 1);
+  ASSERT_EQ(r.handle_spectral.size(), 2u);
+  EXPECT_EQ(r.handle_loops.size(), 3u);  // kept
+  const double shortest = r.handle_shortest_spectral > 0 ? r.handle_shortest_spectral : r.handle_spectral[1];
+  EXPECT_LT(1 - shortest / r.handle_spectral[0], 0.3);  // the shortest loops' gain: below session 38's bar
+  EXPECT_LT(r.handle_spectral[1], 0.09);
+  EXPECT_LT(evaluate_map(p->target, r.map, truth).d_grd, 5.0);
+}
+
 // FAUST tr_reg_003 -> tr_reg_014: the selection's runner-up is finished too and loses, its stage 6
 // lying a third above the winner's at iteration 40 (NOTES.md section 69). It stops there
 // (NonrigidIcpOptions::stop_margin), and the map is the one the rival's whole run gives, byte for byte.

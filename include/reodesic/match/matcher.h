@@ -341,7 +341,12 @@ struct MatchOptions {
   // most handle_spectral_distance and at least this share nearer (0: always kept). SCAPE with 3
   // tunnels, all 27 noisy sources: 0.08-0.24 -> 0.02-0.10, at least 40 % nearer; TOPKIDS, the 10 kids
   // with handles: 0.09-0.66 -> 0.07-0.51, kid14 44 % nearer but still at 0.34 (NOTES.md section 63).
-  double handle_spectral_gain = 0.3;
+  // Each pair against its own target (the 35 pairs of the three draws, session 39, NOTES.md section
+  // 74): the shortest loops' cuts 29-92 % nearer. The 29 % is seed 3's 002->007, the pair whose clean
+  // shapes lie farthest apart (0.084; cut 0.088), refused at 0.3 and matched on the uncut shape (5.85;
+  // 4.39 cut). The TOPKIDS cuts that end within handle_spectral_distance come 14 % and 17 % nearer
+  // (kid04, kid05). So 0.25, between the two (0.3 until session 39).
+  double handle_spectral_gain = 0.25;
   // More handles than this to cut and the stage does not run: each round costs 100 Dijkstra runs and
   // a sort of the edges (topkids-highres: 11-16 handles at 55-60K vertices, 21 s a pair, every cut
   // refused; no TOPKIDS kid with 1-8 handles passed the spectral test either).
