@@ -341,6 +341,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& ablation_co
       {"fine anchors off", {"--fine-anchors", "0"}},
       {"non-rigid refinement off", {"--nonrigid", "false"}},
       {"non-rigid one-sided", {"--nonrigid-reverse", "0"}},
+      {"non-rigid one way", {"--nonrigid-backward", "0"}},
       {"handle cuts off", {"--cut-handles", "false"}},
   };
   return configs;

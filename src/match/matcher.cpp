@@ -885,6 +885,12 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
       NonrigidIcpOptions nonrigid = o.nonrigid;
       if (topology_differs && o.nonrigid_robust_strain_under_noise > 0) nonrigid.robust_strain = o.nonrigid_robust_strain_under_noise;
       NonrigidIcpResult deformed = nonrigid_icp(S->mesh, T->mesh, out.map, nonrigid, bar);
+      // Both ways (NonrigidIcpOptions::backward_iterations): not for a run that the bar stopped, which
+      // has lost the last word already. The last word compares the forward objectives.
+      if (!deformed.stopped) deformed = nonrigid_both_ways(S->mesh, T->mesh, out.map, deformed, nonrigid);
+      out.nonrigid_backward_iterations = deformed.backward_iterations;
+      out.nonrigid_backward_energy = deformed.backward_energy;
+      out.nonrigid_backward_moved = deformed.backward_moved;
       out.map = deformed.map;
       out.nonrigid_moved = deformed.moved;
       if (deformed.iterations > 0) {
@@ -897,7 +903,11 @@ MatchResult match_welded(const Mesh& source, const Mesh& target, const MatchOpti
         out.nonrigid_trace = std::move(deformed.trace);
       }
       out.times.nonrigid = since(t0);
-      say(fmt::format("non-rigid refinement: {} iterations, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
+      say(fmt::format("non-rigid refinement: {} iterations{}, {} of {} matched images moved ({:.2f} s)", deformed.iterations,
+                      deformed.backward_iterations > 0
+                          ? fmt::format(" and {} back (the mean of both places moved {} images)", deformed.backward_iterations,
+                                        deformed.backward_moved)
+                          : std::string(),
                       deformed.moved, S->num_vertices() - out.dense.unmatched, out.times.nonrigid));
     }
   };
@@ -1208,6 +1218,8 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"nonrigid_robust", o.nonrigid.robust_strain},
       {"nonrigid_reverse", o.nonrigid.reverse_weight},
       {"nonrigid_reverse_reach", o.nonrigid.reverse_reach_edges},
+      {"nonrigid_backward", o.nonrigid.backward_iterations},
+      {"nonrigid_backward_reach", o.nonrigid.backward_reach_edges},
       {"nonrigid_robust_under_noise", o.nonrigid_robust_strain_under_noise},
       {"hks_prior", o.hks_prior},
       {"hks_prior_under_noise", o.hks_prior_under_noise},
@@ -1316,7 +1328,10 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
                 {"nonrigid_energy", r.nonrigid_energy},
                 {"nonrigid_other_energy", r.nonrigid_other_energy},
                 {"nonrigid_iterations", r.nonrigid_iterations},
-                {"nonrigid_other_iterations", r.nonrigid_other_iterations}};
+                {"nonrigid_other_iterations", r.nonrigid_other_iterations},
+                {"nonrigid_backward_iterations", r.nonrigid_backward_iterations},
+                {"nonrigid_backward_energy", r.nonrigid_backward_energy},
+                {"nonrigid_backward_moved", r.nonrigid_backward_moved}};
   j["rival"] = r.rival_what.empty() ? nlohmann::json(nullptr)
                                     : nlohmann::json{{"what", r.rival_what},
                                                      {"key_gap_edges", r.rival_key_gap},

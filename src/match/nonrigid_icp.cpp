@@ -602,4 +602,64 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
   return result;
 }
 
+NonrigidIcpResult nonrigid_both_ways(const Mesh& source, const Mesh& target, const std::vector<int>& map,
+                                     const NonrigidIcpResult& forward, const NonrigidIcpOptions& options) {
+  const int n = source.num_vertices(), m = target.num_vertices();
+  if (options.backward_iterations <= 0 || forward.iterations == 0 || forward.deformed.rows() != n || m == 0) return forward;
+  // The forward run's inverse: each target vertex's nearest deformed source vertex, where that one is
+  // matched.
+  const Points X = forward.deformed;
+  const TargetTree deformed_tree(3, std::cref(X), 16);
+  std::vector<int> inverse(static_cast<std::size_t>(m), -1);
+  for_each_vertex(m, [&](int t) {
+    Eigen::Index index = -1;
+    double squared = 0;
+    const double query[3] = {target.V(t, 0), target.V(t, 1), target.V(t, 2)};
+    if (deformed_tree.index->knnSearch(query, 1, &index, &squared) == 1 && map[static_cast<std::size_t>(index)] >= 0)
+      inverse[static_cast<std::size_t>(t)] = static_cast<int>(index);
+  });
+  NonrigidIcpOptions backward = options;
+  backward.iterations = options.backward_iterations;
+  backward.start = NonrigidStart::Map;  // the forward run's basin: from the rigid start the backward run can leave it
+  backward.backward_iterations = 0;
+  const NonrigidIcpResult back = nonrigid_icp(target, source, inverse, backward);
+  if (back.iterations == 0) return forward;
+  // The place each source vertex's backward images imply, averaged with its forward place.
+  const Points Y = back.deformed;
+  const TargetTree back_tree(3, std::cref(Y), 16);
+  const double reach = options.backward_reach_edges * build_edge_graph(source).mean_edge_length();
+  const Points Q = target.V;
+  const TargetTree target_tree(3, std::cref(Q), 16);
+  NonrigidIcpResult result = forward;
+  result.backward_iterations = back.iterations;
+  result.backward_energy = back.energy;
+  result.moved = 0;
+  for_each_vertex(n, [&](int v) {
+    if (map[static_cast<std::size_t>(v)] < 0) return;
+    constexpr int kNearest = 4;
+    std::array<Eigen::Index, kNearest> index{};
+    std::array<double, kNearest> squared{};
+    const double query[3] = {source.V(v, 0), source.V(v, 1), source.V(v, 2)};
+    const auto found = back_tree.index->knnSearch(query, kNearest, index.data(), squared.data());
+    if (found == 0 || std::sqrt(squared[0]) > reach) return;
+    Eigen::RowVector3d implied = Eigen::RowVector3d::Zero();
+    double weights = 0;
+    for (std::size_t k = 0; k < found; ++k) {
+      const double w = 1.0 / (std::sqrt(squared[k]) + 1e-12);
+      implied += w * Q.row(index[k]);
+      weights += w;
+    }
+    const Eigen::RowVector3d place = 0.5 * (X.row(v) + implied / weights);
+    result.deformed.row(v) = place;
+    Eigen::Index nearest = -1;
+    double d2 = 0;
+    if (target_tree.index->knnSearch(place.data(), 1, &nearest, &d2) == 1) result.map[static_cast<std::size_t>(v)] = static_cast<int>(nearest);
+  });
+  for (int v = 0; v < n; ++v) {
+    result.backward_moved += result.map[static_cast<std::size_t>(v)] != forward.map[static_cast<std::size_t>(v)];
+    result.moved += result.map[static_cast<std::size_t>(v)] != map[static_cast<std::size_t>(v)];
+  }
+  return result;
+}
+
 }  // namespace reodesic

@@ -14,8 +14,10 @@
 #include "reodesic/core/parallel.h"
 #include "reodesic/eval/evaluate.h"
 #include "reodesic/io/mesh_io.h"
+#include "reodesic/geometry/normalize.h"
 #include "reodesic/geometry/weld.h"
 #include "reodesic/match/matcher.h"
+#include "reodesic/match/nonrigid_icp.h"
 #include "reodesic/noise/perturb.h"
 #include "test_shapes.h"
 
@@ -458,7 +460,8 @@ TEST(Matcher, RealShrecPairNeedsTwelveFinalists) {
 
 // Stage 6 on SCAPE 003->004 (the poses are not isometric: the dense map's images slide by a few edges
 // region by region): the source deformed as rigidly as possible onto the target brings D_grd from 4.15
-// to 2.85, and it touches nothing before it (the same dense map as with the stage off).
+// to 2.85 (1.73 both ways, two-sided, since session 39), and it touches nothing before it (the same
+// dense map as with the stage off).
 TEST(Matcher, RealScapePairGainsByTheNonrigidRefinement) {
   const auto p = real_pair("scape", "mesh003", "mesh004", ".off");
   if (!p) GTEST_SKIP() << "no ../shared/data/scape";
@@ -476,6 +479,17 @@ TEST(Matcher, RealScapePairGainsByTheNonrigidRefinement) {
   EXPECT_GT(ep.d_grd, 3.8);
   EXPECT_EQ(e.unmatched_share, ep.unmatched_share);  // unmatched vertices stay unmatched
   EXPECT_EQ(match_report(r, defaults).at("dense").at("nonrigid_moved"), r.nonrigid_moved);
+  // Both ways (NonrigidIcpOptions::backward_iterations, NOTES.md section 75): the matcher's map is the
+  // mean of the forward and backward runs' places, on its unit-area copies; one way the pair is at
+  // 2.26, both ways at 1.73.
+  ASSERT_GT(defaults.nonrigid.backward_iterations, 0);
+  EXPECT_EQ(r.nonrigid_backward_iterations, defaults.nonrigid.backward_iterations);
+  const Mesh S = normalize_unit_area(p->source).mesh, T = normalize_unit_area(p->target).mesh;
+  const NonrigidIcpResult forward = nonrigid_icp(S, T, plain.map, defaults.nonrigid);
+  const NonrigidIcpResult both = nonrigid_both_ways(S, T, plain.map, forward, defaults.nonrigid);
+  EXPECT_EQ(both.map, r.map);
+  EXPECT_GT(evaluate_map(p->target, forward.map, p->truth).d_grd, 2.1);
+  EXPECT_LT(e.d_grd, 2.0);
 }
 
 // SCAPE 004->005: the right extremity map's best sparse map is 5th by reodesic D_iso but 34th by

@@ -136,6 +136,64 @@ TEST(NonrigidIcp, TwoSidedTheTargetsEndsHoldAStretchedPartInPlace) {
   EXPECT_TRUE(two_sided.deformed.allFinite());
 }
 
+TEST(NonrigidIcp, BothWaysOnAStretchedPartIsNoWorseAndTheSameForAnyThreadCount) {
+  // The arms stretched by 15 % beyond the shoulders, as above, started at the truth. Both runs keep
+  // their own arms' length and centre them in the other's, so here they err the same way, and the
+  // mean of their places gains little (0.79 -> 0.74 edges on the arms when written): what both ways
+  // gains on SCAPE (2.33 -> 2.01 on six pairs, NOTES.md section 75) is two runs' different errors
+  // averaging out, which a symmetric stretch does not show. It must not lose, though, and it must
+  // run (NonrigidIcpOptions::backward_iterations).
+  const Mesh source = articulated_figure({.resolution = 1});
+  Mesh target = source;
+  const double shoulder = 0.25;
+  for (int v = 0; v < target.num_vertices(); ++v) {
+    const double x = target.V(v, 0);
+    if (std::abs(x) > shoulder) target.V(v, 0) = std::copysign(shoulder + 1.15 * (std::abs(x) - shoulder), x);
+  }
+  const int n = source.num_vertices();
+  std::vector<int> truth(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
+  const double reach = source.V.col(0).cwiseAbs().maxCoeff();
+  auto arms_error = [&](const std::vector<int>& map) {
+    std::vector<int> arms(static_cast<std::size_t>(n), -1);
+    for (int v = 0; v < n; ++v)
+      if (std::abs(source.V(v, 0)) > 0.5 * reach) arms[static_cast<std::size_t>(v)] = map[static_cast<std::size_t>(v)];
+    return mean_error(target, arms, truth);
+  };
+  const NonrigidIcpOptions options;
+  ASSERT_GT(options.backward_iterations, 0);
+  const NonrigidIcpResult forward = nonrigid_icp(source, target, truth, options);
+  const NonrigidIcpResult both = nonrigid_both_ways(source, target, truth, forward, options);
+  EXPECT_EQ(both.backward_iterations, options.backward_iterations);
+  EXPECT_GT(both.backward_moved, 0);
+  const double one = arms_error(forward.map), two = arms_error(both.map);
+  EXPECT_GT(one, 0.5);
+  EXPECT_LT(two, one) << "one way " << one << ", both ways " << two;
+  EXPECT_LT(mean_error(target, both.map, truth), mean_error(target, forward.map, truth));
+  EXPECT_TRUE(both.deformed.allFinite());
+  // Off, the forward run unchanged; and the same for any thread count.
+  NonrigidIcpOptions off = options;
+  off.backward_iterations = 0;
+  EXPECT_EQ(nonrigid_both_ways(source, target, truth, forward, off).map, forward.map);
+  std::vector<int> single;
+  {
+    ThreadLimit limit(1);
+    single = nonrigid_both_ways(source, target, truth, nonrigid_icp(source, target, truth, options), options).map;
+  }
+  EXPECT_EQ(single, both.map);
+}
+
+TEST(NonrigidIcp, BothWaysARigidlyMovedCopyStaysExact) {
+  const Mesh source = articulated_figure({.resolution = 1});
+  const std::vector<int> perm = test::random_permutation(source.num_vertices(), 3);
+  const Mesh target = test::permuted(test::rigidly_moved(source), perm);
+  std::vector<int> truth(perm.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) truth[static_cast<std::size_t>(perm[i])] = static_cast<int>(i);
+  const std::vector<int> start = jittered(target, truth, 0.5, 2);
+  const NonrigidIcpResult forward = nonrigid_icp(source, target, start, {});
+  EXPECT_EQ(nonrigid_both_ways(source, target, start, forward, {}).map, truth);
+}
+
 TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {
   const Mesh source = articulated_figure({.resolution = 1});
   const Mesh target = articulated_figure({.resolution = 1, .pose = 1.0});

@@ -433,6 +433,10 @@ struct MatchResult {
   int nonrigid_iterations = 0, nonrigid_other_iterations = 0;  // stage 6: each start's iterations (fewer where it was stopped early)
   std::vector<double> nonrigid_trace;   // stage 6: the lowest objective at each checkpoint (NonrigidIcpResult::trace)
   bool nonrigid_stopped = false;        // stage 6: stopped early against the other candidate's trace (a rival that lost)
+  // Stage 6 both ways (NonrigidIcpOptions::backward_iterations): the backward run's iterations and
+  // objective, and the matched vertices whose image the mean of the two places changed (0: not run).
+  int nonrigid_backward_iterations = 0, nonrigid_backward_moved = 0;
+  double nonrigid_backward_energy = 0;
   // The selection's runner-up where it was finished too (MatchOptions::rival_gap; `rival_what` empty
   // otherwise): how much higher its class key was, both stage-6 objectives, and whether it won.
   std::string rival_what;

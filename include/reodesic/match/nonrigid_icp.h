@@ -114,6 +114,21 @@ struct NonrigidIcpOptions {
   int checkpoint_every = 10;
   int stop_from = 40;
   double stop_margin = 0.2;
+  // Stage 6 both ways (nonrigid_both_ways below; session 39, NOTES.md section 75). > 0: after the
+  // source's run, the target is deformed onto the source for this many iterations, started at the
+  // forward run's inverse (each target vertex's nearest deformed source vertex) with its matched
+  // vertices at their images; each matched source vertex then takes the target vertex nearest the
+  // mean of its forward place and the place the backward run implies (the target positions of its 4
+  // nearest deformed target vertices, weighted by 1 / distance), where the nearest of those lies within
+  // backward_reach_edges source mean edges (else its forward place alone). The two runs deform
+  // different meshes under different pulls, and their errors (the slides of section 60) differ: on
+  // SCAPE's six hardest pairs one way 2.334, backward alone 2.075, the mean 2.012, every pair better;
+  // with the backward run started at the dense map's inverse instead, 2.194; at 80 iterations 2.030.
+  // Over the sets: SCAPE 2.12 -> 1.82, FAUST 1.07 -> 0.94, TOSCA 2.82 -> 2.42, SHREC'19 2.59 -> 2.52,
+  // TOPKIDS 10.72 -> 10.25, SCAPE with 3 tunnels (three draws) 2.29 -> 1.95; stage 6 takes about 55 %
+  // longer (SCAPE 2.7 -> 4.2 s a pair on two cores). 0: one way, as before session 39.
+  int backward_iterations = 160;
+  double backward_reach_edges = 2.0;
 };
 
 struct NonrigidIcpResult {
@@ -130,6 +145,11 @@ struct NonrigidIcpResult {
   // 2 checkpoint_every, ...): the bar for a competing candidate.
   std::vector<double> trace;
   bool stopped = false;       // the bar stopped every run: this candidate's stage 6 cannot win
+  // nonrigid_both_ways: the backward run's iterations and objective, and the matched vertices whose
+  // image the mean of the two places changed (0 where it did not run).
+  int backward_iterations = 0;
+  double backward_energy = 0;
+  int backward_moved = 0;
 };
 
 // `map`: per source vertex, its target vertex or -1 (#V_source entries; else InvalidInputError). Both meshes in one frame of
@@ -139,5 +159,13 @@ struct NonrigidIcpResult {
 // thread count.
 NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std::vector<int>& map,
                                const NonrigidIcpOptions& options, const std::vector<double>& bar = {});
+
+// Stage 6 both ways (NonrigidIcpOptions::backward_iterations): `forward` is nonrigid_icp(source,
+// target, map, options); the result is a copy of it whose map (and `deformed`, now the mean places)
+// take the backward run into account. Where the backward run cannot run (nothing matched, a failed
+// factorisation, backward_iterations 0) or `forward` did not deform, `forward` unchanged.
+// Deterministic for any thread count.
+NonrigidIcpResult nonrigid_both_ways(const Mesh& source, const Mesh& target, const std::vector<int>& map,
+                                     const NonrigidIcpResult& forward, const NonrigidIcpOptions& options);
 
 }  // namespace reodesic
