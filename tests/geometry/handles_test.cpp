@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <set>
 
@@ -59,6 +60,21 @@ int tube_vertices_used(const HandleCut& cut, const Mesh& clean, const PerturbRes
   for (int v = clean.num_vertices(); v < noisy.mesh.num_vertices(); ++v) count += used.count(v) > 0;
   return count;
 }
+
+// The bent figure with two tunnels (seed 4), whose shortest second loop runs round a limb: the noisy
+// shape, the score against the clean figure's spectrum, and options with one and three candidates.
+struct LimbCutFigure {
+  static HandleCutOptions with_candidates(int k) {
+    HandleCutOptions o;
+    o.candidates = k;
+    return o;
+  }
+  Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
+  PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
+  std::vector<double> clean = unit_area_eigenvalues(in);
+  std::function<double(const Mesh&)> score = [this](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
+  HandleCutOptions one = with_candidates(1), three = with_candidates(3);
+};
 
 TEST(HandleCut, TorusIsCutRoundItsTubeAndClosedToASphere) {
   const double R = 3, r = 1;
@@ -169,13 +185,11 @@ TEST(HandleCut, ALoopRoundALimbLeavesTheSpectrumFarFromTheCleanShapes) {
 // leaves a tube in place (16 of its 240 vertices still used, spectral distance 0.142); of three
 // candidates the spectrum takes the tube's (0.025, the tubes gone) and the shortcuts go with it.
 TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
-  const Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
-  const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
-  const std::vector<double> clean = unit_area_eigenvalues(in);
-  auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
-  HandleCutOptions one, three;
-  one.candidates = 1;
-  three.candidates = 3;
+  const LimbCutFigure f;
+  const Mesh& in = f.in;
+  const PerturbResult& noisy = f.noisy;
+  const auto& score = f.score;
+  const HandleCutOptions &one = f.one, &three = f.three;
   const HandleCut shortest = cut_handles(noisy.mesh, 2, one, {}, score), chosen = cut_handles(noisy.mesh, 2, three, {}, score);
   ASSERT_EQ(shortest.loop_lengths.size(), 2u);
   ASSERT_EQ(chosen.loop_lengths.size(), 2u);
@@ -198,13 +212,10 @@ TEST(HandleCut, OfSeveralCandidateLoopsTheSpectrumTakesTheTubesNotALimbs) {
 // HandleCutCache the second call takes the first's search of every shape it also cuts: the first
 // round's always, the rest while both took the same loops. The cuts are those of calls without it.
 TEST(HandleCut, ACacheGivesTheSameCutsAndSearchesEachShapeOnce) {
-  const Mesh in = articulated_figure({.resolution = 2, .pose = 1.0});
-  const PerturbResult noisy = perturb(in, {.tunnels = 2, .seed = 4});
-  const std::vector<double> clean = unit_area_eigenvalues(in);
-  auto score = [&](const Mesh& m) { return spectral_distance(unit_area_eigenvalues(m), clean); };
-  HandleCutOptions one, three;
-  one.candidates = 1;
-  three.candidates = 3;
+  const LimbCutFigure f;
+  const PerturbResult& noisy = f.noisy;
+  const auto& score = f.score;
+  const HandleCutOptions &one = f.one, &three = f.three;
   HandleCutCache cache;
   const HandleCut shortest = cut_handles(noisy.mesh, 2, one, {}, {}, &cache);
   ASSERT_EQ(cache.rounds.size(), 2u);  // the noisy shape, and the shape after the first cut

@@ -4,6 +4,7 @@
 // unmatched vertices unmatched, changes nothing without three matches, refuses a malformed map, and
 // is the same for any thread count.
 #include <algorithm>
+#include <numeric>
 
 #include <gtest/gtest.h>
 
@@ -45,6 +46,30 @@ std::vector<int> jittered(const Mesh& target, const std::vector<int>& truth, dou
     }
   return map;
 }
+
+// The figure with its arms stretched by 15 % along their length beyond the shoulders (|x| > 0.25), as
+// SCAPE's poses stretch the skin; the truth is the identity.
+struct StretchedArms {
+  Mesh source = articulated_figure({.resolution = 1});
+  Mesh target;
+  std::vector<int> truth;
+  StretchedArms() : target(source), truth(static_cast<std::size_t>(source.num_vertices())) {
+    const double shoulder = 0.25;
+    for (int v = 0; v < target.num_vertices(); ++v) {
+      const double x = target.V(v, 0);
+      if (std::abs(x) > shoulder) target.V(v, 0) = std::copysign(shoulder + 1.15 * (std::abs(x) - shoulder), x);
+    }
+    std::iota(truth.begin(), truth.end(), 0);
+  }
+  // The mean error of `map` over the source vertices farther out along x than `share` of the reach.
+  double error_beyond(const std::vector<int>& map, double share) const {
+    const double reach = source.V.col(0).cwiseAbs().maxCoeff();
+    std::vector<int> outer(map.size(), -1);
+    for (std::size_t v = 0; v < map.size(); ++v)
+      if (std::abs(source.V(static_cast<Eigen::Index>(v), 0)) > share * reach) outer[v] = map[v];
+    return mean_error(target, outer, truth);
+  }
+};
 
 TEST(NonrigidIcp, ARigidlyMovedCopyComesBackExactFromAJitteredStart) {
   const Mesh source = articulated_figure({.resolution = 1});
@@ -109,24 +134,12 @@ TEST(NonrigidIcp, TwoSidedTheTargetsEndsHoldAStretchedPartInPlace) {
   // the target's arms (every vertex still lies near the surface). The target's side pulls the hands
   // back out over the target's hands: the hands' images come nearer the truth (1.58 -> 1.12 edges
   // when written, at a reach of 4 edges). Half the stretch must stay somewhere: the arm is as rigid as before.
-  const Mesh source = articulated_figure({.resolution = 1});
-  Mesh target = source;
-  const double shoulder = 0.25;
-  for (int v = 0; v < target.num_vertices(); ++v) {
-    const double x = target.V(v, 0);
-    if (std::abs(x) > shoulder) target.V(v, 0) = std::copysign(shoulder + 1.15 * (std::abs(x) - shoulder), x);
-  }
-  const int n = source.num_vertices();
-  std::vector<int> truth(static_cast<std::size_t>(n));
-  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
+  const StretchedArms arms;
+  const Mesh& source = arms.source;
+  const Mesh& target = arms.target;
+  const std::vector<int>& truth = arms.truth;
   // The hands: the vertices farthest out along x.
-  const double reach = source.V.col(0).cwiseAbs().maxCoeff();
-  auto hands_error = [&](const std::vector<int>& map) {
-    std::vector<int> hands(static_cast<std::size_t>(n), -1);
-    for (int v = 0; v < n; ++v)
-      if (std::abs(source.V(v, 0)) > 0.85 * reach) hands[static_cast<std::size_t>(v)] = map[static_cast<std::size_t>(v)];
-    return mean_error(target, hands, truth);
-  };
+  auto hands_error = [&](const std::vector<int>& map) { return arms.error_beyond(map, 0.85); };
   const NonrigidIcpResult one_sided = nonrigid_icp(source, target, truth, {.reverse_weight = 0});
   const NonrigidIcpResult two_sided = nonrigid_icp(source, target, truth, {.reverse_weight = 1.0});
   const double one = hands_error(one_sided.map), two = hands_error(two_sided.map);
@@ -143,23 +156,11 @@ TEST(NonrigidIcp, BothWaysOnAStretchedPartIsNoWorseAndTheSameForAnyThreadCount) 
   // gains on SCAPE (2.33 -> 2.01 on six pairs, NOTES.md section 75) is two runs' different errors
   // averaging out, which a symmetric stretch does not show. It must not lose, though, and it must
   // run (NonrigidIcpOptions::backward_iterations).
-  const Mesh source = articulated_figure({.resolution = 1});
-  Mesh target = source;
-  const double shoulder = 0.25;
-  for (int v = 0; v < target.num_vertices(); ++v) {
-    const double x = target.V(v, 0);
-    if (std::abs(x) > shoulder) target.V(v, 0) = std::copysign(shoulder + 1.15 * (std::abs(x) - shoulder), x);
-  }
-  const int n = source.num_vertices();
-  std::vector<int> truth(static_cast<std::size_t>(n));
-  for (int v = 0; v < n; ++v) truth[static_cast<std::size_t>(v)] = v;
-  const double reach = source.V.col(0).cwiseAbs().maxCoeff();
-  auto arms_error = [&](const std::vector<int>& map) {
-    std::vector<int> arms(static_cast<std::size_t>(n), -1);
-    for (int v = 0; v < n; ++v)
-      if (std::abs(source.V(v, 0)) > 0.5 * reach) arms[static_cast<std::size_t>(v)] = map[static_cast<std::size_t>(v)];
-    return mean_error(target, arms, truth);
-  };
+  const StretchedArms arms;
+  const Mesh& source = arms.source;
+  const Mesh& target = arms.target;
+  const std::vector<int>& truth = arms.truth;
+  auto arms_error = [&](const std::vector<int>& map) { return arms.error_beyond(map, 0.5); };
   const NonrigidIcpOptions options;
   ASSERT_GT(options.backward_iterations, 0);
   const NonrigidIcpResult forward = nonrigid_icp(source, target, truth, options);
