@@ -1220,6 +1220,7 @@ nlohmann::json match_report(const MatchResult& r, const MatchOptions& o) {
       {"nonrigid_reverse_reach", o.nonrigid.reverse_reach_edges},
       {"nonrigid_backward", o.nonrigid.backward_iterations},
       {"nonrigid_backward_reach", o.nonrigid.backward_reach_edges},
+      {"nonrigid_rounds", o.nonrigid.backward_rounds},
       {"nonrigid_robust_under_noise", o.nonrigid_robust_strain_under_noise},
       {"hks_prior", o.hks_prior},
       {"hks_prior_under_noise", o.hks_prior_under_noise},

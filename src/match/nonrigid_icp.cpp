@@ -602,8 +602,11 @@ NonrigidIcpResult nonrigid_icp(const Mesh& source, const Mesh& target, const std
   return result;
 }
 
-NonrigidIcpResult nonrigid_both_ways(const Mesh& source, const Mesh& target, const std::vector<int>& map,
-                                     const NonrigidIcpResult& forward, const NonrigidIcpOptions& options) {
+namespace {
+
+// One round of both ways (nonrigid_both_ways).
+NonrigidIcpResult both_ways_once(const Mesh& source, const Mesh& target, const std::vector<int>& map,
+                                 const NonrigidIcpResult& forward, const NonrigidIcpOptions& options) {
   const int n = source.num_vertices(), m = target.num_vertices();
   if (options.backward_iterations <= 0 || forward.iterations == 0 || forward.deformed.rows() != n || m == 0) return forward;
   // The forward run's inverse: each target vertex's nearest deformed source vertex, where that one is
@@ -658,6 +661,33 @@ NonrigidIcpResult nonrigid_both_ways(const Mesh& source, const Mesh& target, con
   for (int v = 0; v < n; ++v) {
     result.backward_moved += result.map[static_cast<std::size_t>(v)] != forward.map[static_cast<std::size_t>(v)];
     result.moved += result.map[static_cast<std::size_t>(v)] != map[static_cast<std::size_t>(v)];
+  }
+  return result;
+}
+
+}  // namespace
+
+NonrigidIcpResult nonrigid_both_ways(const Mesh& source, const Mesh& target, const std::vector<int>& map,
+                                     const NonrigidIcpResult& forward, const NonrigidIcpOptions& options) {
+  NonrigidIcpResult result = both_ways_once(source, target, map, forward, options);
+  // Further rounds (NonrigidIcpOptions::backward_rounds): forward again from the last map, at the map
+  // start, and both ways on that. The first round's objective, iterations and trace stay (the last
+  // word between candidates compares them); the map, places and counts are the last round's.
+  NonrigidIcpOptions again = options;
+  again.start = NonrigidStart::Map;
+  for (int round = 1; round < options.backward_rounds && result.backward_iterations > 0; ++round) {
+    const std::vector<int> start = result.map;
+    const NonrigidIcpResult next = both_ways_once(source, target, start, nonrigid_icp(source, target, start, again), again);
+    if (next.backward_iterations == 0) break;
+    result.map = next.map;
+    result.deformed = next.deformed;
+    result.backward_iterations += next.backward_iterations;
+    result.backward_energy = next.backward_energy;
+    result.backward_moved = result.moved = 0;
+    for (std::size_t v = 0; v < result.map.size(); ++v) {
+      result.backward_moved += result.map[v] != forward.map[v];
+      result.moved += result.map[v] != map[v];
+    }
   }
   return result;
 }

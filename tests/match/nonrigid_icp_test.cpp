@@ -193,6 +193,13 @@ TEST(NonrigidIcp, BothWaysARigidlyMovedCopyStaysExact) {
   const std::vector<int> start = jittered(target, truth, 0.5, 2);
   const NonrigidIcpResult forward = nonrigid_icp(source, target, start, {});
   EXPECT_EQ(nonrigid_both_ways(source, target, start, forward, {}).map, truth);
+  // Two rounds (NonrigidIcpOptions::backward_rounds): the second runs both ways again, and stays exact.
+  NonrigidIcpOptions two;
+  two.backward_rounds = 2;
+  const NonrigidIcpResult again = nonrigid_both_ways(source, target, start, forward, two);
+  EXPECT_EQ(again.map, truth);
+  EXPECT_EQ(again.backward_iterations, 2 * two.backward_iterations);
+  EXPECT_EQ(again.energy, forward.energy);  // the first round's objective stays, for the last word
 }
 
 TEST(NonrigidIcp, KeepsUnmatchedVerticesAndIsTheSameForAnyThreadCount) {

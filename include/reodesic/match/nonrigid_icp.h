@@ -129,6 +129,11 @@ struct NonrigidIcpOptions {
   // longer (SCAPE 2.7 -> 4.2 s a pair on two cores). 0: one way, as before session 39.
   int backward_iterations = 160;
   double backward_reach_edges = 2.0;
+  // Rounds of both ways: each round after the first runs forward again from the last round's map
+  // (the map start alone) and both ways on that. Measured on SCAPE's six hardest pairs only (session
+  // 39, NOTES.md section 75): 1 / 2 rounds 2.014 / 1.818, a second round costing a whole stage 6
+  // again; not yet over the sets, so 1.
+  int backward_rounds = 1;
 };
 
 struct NonrigidIcpResult {
